@@ -1,0 +1,128 @@
+"""Evaluate poses: capacity margins with and without tipping, and the workspace class."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+from typing import Literal
+
+import numpy as np
+
+from . import engine
+from .margin import capacity_margin
+from .model import Robot
+from .statics import as_poses
+from .wrench_set import compute_available_wrench_set
+
+EvaluationMethod = Literal["minkowski", "hsm", "hull"]
+
+
+class Status(IntEnum):
+    """Workspace class of a pose (Fig. 7b), ordered from worst to best."""
+
+    INFEASIBLE = 0
+    """The cables cannot apply R even if no base could tip: ``R ⊄ A_1`` (red)."""
+    TIPPING = 1
+    """The cables could apply R, but a base would tip: ``R ⊆ A_1``, ``R ⊄ A_2`` (blue)."""
+    FEASIBLE = 2
+    """R can be applied with every base on the ground: ``R ⊆ A_2`` (green)."""
+
+    @property
+    def label(self) -> str:
+        return self.name.lower()
+
+
+STATUS_LABELS = np.array([s.label for s in Status])
+
+
+def classify(margin: np.ndarray, cable_margin: np.ndarray) -> np.ndarray:
+    """Workspace classes from the two margins: feasible if ``margin ≥ 0``, tipping if only
+    ``cable_margin ≥ 0``, else infeasible. Returns `Status` codes as int8."""
+    margin = np.asarray(margin)
+    status = np.where(np.asarray(cable_margin) >= 0, Status.TIPPING, Status.INFEASIBLE)
+    return np.where(margin >= 0, Status.FEASIBLE, status).astype(np.int8)
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Margins and classes of N poses.
+
+    Attributes
+    ----------
+    poses : ndarray, shape (N, 2)
+    margin : ndarray, shape (N,)
+        Capacity margin of R against ``A_2`` (with tipping), N; ``-inf`` where ``A_2`` is empty.
+    cable_margin : ndarray, shape (N,)
+        Capacity margin of R against ``A_1`` (cable limits only), N.
+    status : ndarray of int8, shape (N,)
+        `Status` codes; `status_labels` gives the names.
+    """
+
+    poses: np.ndarray
+    margin: np.ndarray
+    cable_margin: np.ndarray
+    status: np.ndarray
+
+    @property
+    def status_labels(self) -> np.ndarray:
+        """The classes as strings: "feasible", "tipping" or "infeasible"."""
+        return STATUS_LABELS[self.status]
+
+    def counts(self) -> dict[str, int]:
+        """How many poses fall in each class."""
+        found = np.bincount(self.status, minlength=len(Status))
+        return {s.label: int(found[s]) for s in reversed(Status)}
+
+
+def _margins_per_pose(robot: Robot, poses: np.ndarray, method: str):
+    margin = np.empty(len(poses))
+    cable_margin = np.empty(len(poses))
+    required = robot.required_wrench_set
+    for i, p in enumerate(poses):
+        a2 = compute_available_wrench_set(robot, p, tipping=True, method=method)
+        a1 = compute_available_wrench_set(robot, p, tipping=False, method=method)
+        margin[i] = capacity_margin(a2, required)
+        cable_margin[i] = capacity_margin(a1, required)
+    return margin, cable_margin
+
+
+def evaluate(robot: Robot, poses, *, method: EvaluationMethod = "minkowski") -> Evaluation:
+    """Capacity margins and workspace classes of the end-effector at each pose.
+
+    Parameters
+    ----------
+    robot : Robot
+    poses : array_like, shape (N, 2) or (2,)
+        End-effector positions, m.
+    method : {"minkowski", "hsm", "hull"}
+        ``"minkowski"``: the batch engine (`mcdpr.engine`), for any number of poses.
+        ``"hsm"`` and ``"hull"``: the paper's methods, one polygon per pose; the same numbers,
+        orders of magnitude slower.
+
+    Returns
+    -------
+    Evaluation
+
+    Raises
+    ------
+    PoseError
+        For a non-finite pose or a pose on a cable exit point.
+
+    Examples
+    --------
+    >>> import mcdpr
+    >>> robot = mcdpr.load_robot(mcdpr.example_path("two_bases_four_cables"))
+    >>> ev = mcdpr.evaluate(robot, [[1.0, 0.2], [1.0, 0.6], [1.0, 1.2]])
+    >>> ev.status_labels.tolist()
+    ['feasible', 'tipping', 'infeasible']
+    >>> bool(ev.margin[0] > 0 > ev.margin[1])
+    True
+    """
+    P, _ = as_poses(robot, poses)
+    if method == "minkowski":
+        margin, cable_margin = engine.margins(robot, P)
+    elif method in ("hsm", "hull"):
+        margin, cable_margin = _margins_per_pose(robot, P, method)
+    else:
+        raise ValueError(f"unknown method {method!r}; expected 'minkowski', 'hsm' or 'hull'")
+    return Evaluation(P, margin, cable_margin, classify(margin, cable_margin))

@@ -1,0 +1,248 @@
+"""Available wrench sets (AWS) of a planar MCDPR at one pose.
+
+``A_1`` is the set of forces the cables can apply on the end-effector within their tension
+limits (eq. 21); ``A_2`` adds the tipping constraints of the mobile bases (eq. 22). Both are
+convex polygons, computed here by the paper's two methods:
+
+- ``"hull"``: the convex-hull method (section IV-A): the vertices of every base's tension space,
+  their Cartesian product (eq. 25), its image under ``W``, and Qhull.
+- ``"hsm"``: the improved hyperplane-shifting method (section IV-B) with the errata of the design
+  notes fixed: candidate hyperplanes with normals ``±Eᵀ u_s`` (eq. 34) and the tipping normals
+  ``e_rj, e_lj`` (eq. 31), each shifted to ``d = max_{t ∈ T} eᵀ W t`` (eqs. 36, 39), computed as
+  a sum over bases of the maxima over each base's tension-space vertices.
+
+Both return the same `WrenchSet`: counter-clockwise vertices and irredundant facets.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import product
+from typing import Literal
+
+import numpy as np
+
+from .model import Robot
+from .polygon import clean_cycle, convex_hull_polygon, edge_facets, order_counter_clockwise
+from .statics import E, as_poses, tipping_constraints, unit_vectors, wrench_matrix
+from .tension_space import TensionSpace, tension_space
+
+Method = Literal["hull", "hsm"]
+RELATIVE_TOLERANCE = 1e-9
+"""Geometric tolerance of the wrench-set methods, relative to `Robot.force_scale`."""
+
+
+@dataclass(frozen=True)
+class WrenchSet:
+    """A convex polygon in force space (N), with its vertices and irredundant facets.
+
+    Attributes
+    ----------
+    vertices : ndarray, shape (k, 2)
+        Counter-clockwise; ``k`` is 0 for an empty set, 1 for a point, 2 for a segment.
+    normals, offsets : ndarray, shapes (m, 2) and (m,)
+        Facets ``normals[i] · f ≤ offsets[i]`` with unit outward normals; only for a polygon with
+        an interior (``dimension == 2``), else empty.
+    labels : tuple of str
+        The constraint that bounds each facet: ``"cable C11 +"``, ``"tipping M1 right"``, ….
+    dimension : int
+        Affine dimension: -1 (empty), 0, 1 or 2.
+    tolerance : float
+        The absolute tolerance (N) used to build it.
+    """
+
+    vertices: np.ndarray
+    normals: np.ndarray
+    offsets: np.ndarray
+    labels: tuple[str, ...]
+    dimension: int
+    tolerance: float
+    method: str
+
+    @property
+    def is_empty(self) -> bool:
+        return self.dimension < 0
+
+    def contains(self, points, *, tolerance: float | None = None) -> np.ndarray:
+        """Whether each point (shape (m, 2)) lies in the set, to ``tolerance`` (default: its own)."""
+        from .margin import capacity_margin
+
+        tol = self.tolerance if tolerance is None else tolerance
+        points = np.atleast_2d(np.asarray(points, float))
+        return np.array([capacity_margin(self, r[None, :]) >= -tol for r in points])
+
+
+@dataclass(frozen=True)
+class Hyperplanes:
+    """Candidate hyperplanes ``normals[k] · f ≤ offsets[k]`` of the hyperplane-shifting method.
+
+    ``kind[k]`` is "cable", "tipping" or "auxiliary" (supporting lines added along cables and
+    tipping lines so that degenerate sets, a segment or a point, are still cut out exactly).
+    """
+
+    normals: np.ndarray
+    offsets: np.ndarray
+    labels: tuple[str, ...]
+    kind: tuple[str, ...]
+
+
+def _tolerance(robot: Robot) -> float:
+    return RELATIVE_TOLERANCE * robot.force_scale
+
+
+def _single_pose(robot: Robot, pose) -> np.ndarray:
+    P, single = as_poses(robot, pose)
+    if not single:
+        raise ValueError("a wrench set is computed at one pose, shape (2,)")
+    return P[0]
+
+
+def tension_spaces(robot: Robot, pose, *, tipping: bool = True) -> tuple[TensionSpace, ...]:
+    """Every base's tension space at ``pose`` (with tipping constraints unless ``tipping=False``)."""
+    return tuple(tension_space(robot, pose, j, tipping=tipping) for j in range(len(robot.bases)))
+
+
+def _empty(method: str, tolerance: float) -> WrenchSet:
+    return WrenchSet(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0), (), -1, tolerance, method)
+
+
+def _from_cycle(cycle, normals, offsets, labels, tolerance, method) -> WrenchSet:
+    if len(cycle) < 3:
+        return WrenchSet(cycle, np.zeros((0, 2)), np.zeros(0), (), len(cycle) - 1, tolerance, method)
+    return WrenchSet(cycle, normals, offsets, tuple(labels), 2, tolerance, method)
+
+
+def _label_facets(normals: np.ndarray, planes: Hyperplanes) -> list[str]:
+    """Name each facet after the candidate hyperplane of the nearest normal (cables first)."""
+    useful = [k for k, kind in enumerate(planes.kind) if kind != "auxiliary"]
+    cand = planes.normals[useful]
+    labels = []
+    for n in normals:
+        dots = cand @ n
+        # Exact ties (a cable collinear with a tipping line) go to the first candidate: a cable.
+        labels.append(planes.labels[useful[int(np.flatnonzero(dots >= dots.max() - 1e-12)[0])]])
+    return labels
+
+
+def hyperplanes(robot: Robot, pose, *, tipping: bool = True) -> Hyperplanes:
+    """The shifted candidate hyperplanes of the improved hyperplane-shifting method.
+
+    Normals: ``e_s = ±Eᵀ u_s`` for every cable (eq. 34) and the tipping normals ``e_rj = E r_rj``,
+    ``e_lj = −E r_lj`` of every mobile base (eq. 31). Shifts (errata of eqs. 36-40):
+    ``d = max_{t ∈ T_2} eᵀ W t = Σ_j max_{v ∈ vert(T_2,j)} eᵀ W_j v``.
+    """
+    p = _single_pose(robot, pose)
+    u = unit_vectors(robot, p)
+    W = wrench_matrix(robot, p)
+    spaces = tension_spaces(robot, p, tipping=tipping)
+    normals, labels, kinds = [], [], []
+    for s, cable in enumerate(robot.cables):
+        e = E.T @ u[s]
+        normals += [e, -e, u[s], -u[s]]
+        labels += [f"cable {cable.name} +", f"cable {cable.name} -", "", ""]
+        kinds += ["cable", "cable", "auxiliary", "auxiliary"]
+    if tipping:
+        tc = tipping_constraints(robot, p)
+        for n, j, side in zip(tc.normals, tc.base, tc.side, strict=True):
+            if np.linalg.norm(n) == 0:
+                continue
+            normals += [n, -n, E @ n, -(E @ n)]
+            labels += [f"tipping {robot.bases[j].name} {side}", "", "", ""]
+            kinds += ["tipping", "auxiliary", "auxiliary", "auxiliary"]
+    normals = np.array(normals)
+    if any(ts.is_empty for ts in spaces):
+        offsets = np.full(len(normals), -np.inf)
+    else:
+        offsets = np.zeros(len(normals))
+        owner = robot.cable_base
+        for j, ts in enumerate(spaces):
+            forces = ts.vertices @ W[:, owner == j].T  # W_j v for each vertex v, shape (v_j, 2)
+            offsets += (normals @ forces.T).max(axis=1)
+    return Hyperplanes(normals, offsets, tuple(labels), tuple(kinds))
+
+
+def _hsm(robot: Robot, p: np.ndarray, tipping: bool) -> WrenchSet:
+    tol = _tolerance(robot)
+    planes = hyperplanes(robot, p, tipping=tipping)
+    if not np.isfinite(planes.offsets).all():
+        return _empty("hsm", tol)
+    n, d = planes.normals, planes.offsets
+    points = []
+    for a in range(len(n)):
+        for b in range(a + 1, len(n)):
+            det = n[a, 0] * n[b, 1] - n[a, 1] * n[b, 0]
+            if abs(det) < 1e-9:
+                continue
+            x = np.linalg.solve(np.array([n[a], n[b]]), np.array([d[a], d[b]]))
+            if np.all(n @ x <= d + tol) and not any(np.linalg.norm(x - y) <= tol for y in points):
+                points.append(x)
+    cycle = clean_cycle(order_counter_clockwise(np.array(points).reshape(-1, 2)), tol)
+    if len(cycle) < 3:
+        return _from_cycle(cycle, None, None, None, tol, "hsm")
+    # A candidate hyperplane is a facet when a positive length of the polygon lies on it.
+    facets = []
+    for k in range(len(n)):
+        if planes.kind[k] == "auxiliary":
+            continue
+        on = cycle[np.abs(cycle @ n[k] - d[k]) <= tol]
+        tangent = E @ n[k]
+        if len(on) >= 2 and np.ptp(on @ tangent) > tol:
+            if not any(np.dot(n[k], n[f]) > 1 - 1e-12 for f in facets):
+                facets.append(k)
+    # Order facets like the edges of the cycle (by the angle of the normal).
+    facets.sort(key=lambda k: np.arctan2(n[k, 1], n[k, 0]))
+    return _from_cycle(cycle, n[facets], d[facets], [planes.labels[k] for k in facets], tol, "hsm")
+
+
+def _hull(robot: Robot, p: np.ndarray, tipping: bool) -> WrenchSet:
+    tol = _tolerance(robot)
+    spaces = tension_spaces(robot, p, tipping=tipping)
+    if any(ts.is_empty for ts in spaces):
+        return _empty("hull", tol)
+    W = wrench_matrix(robot, p)
+    owner = robot.cable_base
+    # Vertices of T_2 are the Cartesian product of the bases' vertices (eq. 25); W maps them.
+    per_base = [ts.vertices @ W[:, owner == j].T for j, ts in enumerate(spaces)]
+    points = np.array([np.sum(combo, axis=0) for combo in product(*per_base)])
+    cycle = convex_hull_polygon(points, tol)
+    if len(cycle) < 3:
+        return _from_cycle(cycle, None, None, None, tol, "hull")
+    normals, offsets = edge_facets(cycle)
+    labels = _label_facets(normals, hyperplanes(robot, p, tipping=tipping))
+    return _from_cycle(cycle, normals, offsets, labels, tol, "hull")
+
+
+def compute_available_wrench_set(robot: Robot, pose, *, tipping: bool = True, method: Method = "hsm") -> WrenchSet:
+    """The available wrench set at one pose: ``A_2`` (default) or, with ``tipping=False``, ``A_1``.
+
+    Parameters
+    ----------
+    robot : Robot
+    pose : array_like, shape (2,)
+        Position of the end-effector P, m.
+    tipping : bool
+        Include the tipping constraints of the mobile bases (eqs. 19-20).
+    method : {"hsm", "hull"}
+        Hyperplane shifting or convex hull; both give the same polygon.
+
+    Returns
+    -------
+    WrenchSet
+        Forces (N) the cables can apply on the end-effector. Empty when some base tips even at
+        its cables' most favourable tensions.
+
+    Examples
+    --------
+    >>> import mcdpr
+    >>> robot = mcdpr.load_robot(mcdpr.example_path("two_bases_four_cables"))
+    >>> a1 = mcdpr.compute_available_wrench_set(robot, [1.0, 0.6], tipping=False)
+    >>> a2 = mcdpr.compute_available_wrench_set(robot, [1.0, 0.6])
+    >>> a1.dimension, len(a1.normals), bool(np.all(a2.contains(a2.vertices)))
+    (2, 8, True)
+    """
+    p = _single_pose(robot, pose)
+    if method == "hsm":
+        return _hsm(robot, p, tipping)
+    if method == "hull":
+        return _hull(robot, p, tipping)
+    raise ValueError(f"unknown method {method!r}; expected 'hsm' or 'hull'")
