@@ -20,7 +20,7 @@ import numba
 import numpy as np
 
 from .model import Robot
-from .statics import weight_moments
+from .statics import EXIT_POINT_TOLERANCE, weight_moments
 from .wrench_set import RELATIVE_TOLERANCE
 
 
@@ -169,7 +169,7 @@ def _minkowski_margin(polys, nv, required, tol):
 
 @numba.njit(cache=True)
 def _pose_margins(
-    px, py, exits, t_min, t_max, cable_start, mobile, left, right, G, required, tol, polys, nv, gens, scratch
+    px, py, exit_tol, exits, t_min, t_max, cable_start, mobile, left, right, G, required, tol, polys, nv, gens, scratch
 ):
     p = nv.shape[0]
     for j in range(p):
@@ -182,6 +182,8 @@ def _pose_margins(
             dx = exits[s, 0] - px
             dy = exits[s, 1] - py
             length = math.sqrt(dx * dx + dy * dy)
+            if length <= exit_tol:
+                return -math.inf, -math.inf, False
             ux = dx / length
             uy = dy / length
             cx += t_min[s] * ux
@@ -224,26 +226,43 @@ def _pose_margins(
         ly = py - left[j, 1]
         nv[j] = _clip(polys[j], nv[j], ly, -lx, -G[j, 0], scratch)
     margin = _minkowski_margin(polys, nv, required, tol)
-    return margin, cable_margin
+    return margin, cable_margin, True
 
 
 @numba.njit(cache=True, parallel=True)
 def _margins_kernel(
-    poses, exits, t_min, t_max, cable_start, mobile, left, right, G, required, tol, max_vertices, margin, cable_margin
+    poses,
+    exit_tol,
+    exits,
+    t_min,
+    t_max,
+    cable_start,
+    mobile,
+    left,
+    right,
+    G,
+    required,
+    tol,
+    max_vertices,
+    margin,
+    cable_margin,
+    defined,
 ):
     n = poses.shape[0]
     p = mobile.shape[0]
-    chunk = 4096
+    chunk = 2048
     n_chunks = (n + chunk - 1) // chunk
     for c in numba.prange(n_chunks):
+        # Scratch buffers once per chunk, not per pose.
         polys = np.empty((p, max_vertices, 2))
         nv = np.empty(p, dtype=np.int64)
         gens = np.empty((max_vertices, 2))
         scratch = np.empty((max_vertices, 2))
         for i in range(c * chunk, min(n, (c + 1) * chunk)):
-            m2, m1 = _pose_margins(
+            margin[i], cable_margin[i], defined[i] = _pose_margins(
                 poses[i, 0],
                 poses[i, 1],
+                exit_tol,
                 exits,
                 t_min,
                 t_max,
@@ -259,21 +278,22 @@ def _margins_kernel(
                 gens,
                 scratch,
             )
-            margin[i] = m2
-            cable_margin[i] = m1
 
 
-def margins(robot: Robot | PackedRobot, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Capacity margins ``(margin of A_2, margin of A_1)`` at validated poses, shape (N, 2).
+def margins(robot: Robot | PackedRobot, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Capacity margins of ``A_2`` and ``A_1`` at finite poses of shape (N, 2).
 
-    Poses must be finite and off the cable exit points (see `mcdpr.statics.as_poses`).
+    Returns ``(margin, cable_margin, defined)``; ``defined`` is False (and both margins -inf) at
+    poses within `EXIT_POINT_TOLERANCE` of a cable exit point, where no cable direction exists.
     """
     packed = robot if isinstance(robot, PackedRobot) else pack_robot(robot)
     poses = np.ascontiguousarray(poses, dtype=np.float64)
     margin = np.empty(len(poses))
     cable_margin = np.empty(len(poses))
+    defined = np.empty(len(poses), dtype=np.bool_)
     _margins_kernel(
         poses,
+        EXIT_POINT_TOLERANCE,
         packed.exits,
         packed.t_min,
         packed.t_max,
@@ -287,5 +307,6 @@ def margins(robot: Robot | PackedRobot, poses: np.ndarray) -> tuple[np.ndarray, 
         packed.max_vertices,
         margin,
         cable_margin,
+        defined,
     )
-    return margin, cable_margin
+    return margin, cable_margin, defined

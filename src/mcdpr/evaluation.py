@@ -11,7 +11,7 @@ import numpy as np
 from . import engine
 from .margin import capacity_margin
 from .model import Robot
-from .statics import as_poses
+from .statics import as_poses, exit_point_error
 from .wrench_set import compute_available_wrench_set
 
 EvaluationMethod = Literal["minkowski", "hsm", "hull"]
@@ -118,11 +118,16 @@ def evaluate(robot: Robot, poses, *, method: EvaluationMethod = "minkowski") -> 
     >>> bool(ev.margin[0] > 0 > ev.margin[1])
     True
     """
-    P, _ = as_poses(robot, poses)
-    if method == "minkowski":
-        margin, cable_margin = engine.margins(robot, P)
-    elif method in ("hsm", "hull"):
-        margin, cable_margin = _margins_per_pose(robot, P, method)
-    else:
+    if method not in ("minkowski", "hsm", "hull"):
         raise ValueError(f"unknown method {method!r}; expected 'minkowski', 'hsm' or 'hull'")
+    if method != "minkowski":
+        P, _ = as_poses(robot, poses)
+        margin, cable_margin = _margins_per_pose(robot, P, method)
+        return Evaluation(P, margin, cable_margin, classify(margin, cable_margin))
+    P = np.asarray(poses, dtype=float)
+    if P.ndim != 2 or P.shape[1] != robot.dim or not np.isfinite(P).all():
+        P, _ = as_poses(robot, P)  # one pose, or raises the error for a wrong shape or value
+    margin, cable_margin, defined = engine.margins(robot, P)
+    if not defined.all():
+        raise exit_point_error(robot, P, int(np.argmin(defined)))
     return Evaluation(P, margin, cable_margin, classify(margin, cable_margin))

@@ -45,16 +45,20 @@ def as_poses(robot: Robot, poses) -> tuple[np.ndarray, bool]:
     bad = ~np.isfinite(array).all(axis=1)
     if bad.any():
         raise PoseError(f"pose {int(np.argmax(bad))} has a non-finite coordinate: {array[np.argmax(bad)].tolist()}")
-    exits = robot.exit_points
-    for s, a in enumerate(exits):
+    for a in robot.exit_points:
         near = np.einsum("nd,nd->n", array - a, array - a) <= EXIT_POINT_TOLERANCE**2
         if near.any():
-            k = int(np.argmax(near))
-            raise PoseError(
-                f"pose {k} {array[k].tolist()} is on the exit point of cable {robot.cables[s].name}: "
-                "the cable has no direction there"
-            )
+            raise exit_point_error(robot, array, int(np.argmax(near)))
     return array, single
+
+
+def exit_point_error(robot: Robot, poses: np.ndarray, k: int) -> PoseError:
+    """The error for pose ``k`` lying on a cable exit point, naming the cable."""
+    s = int(np.argmin(np.linalg.norm(robot.exit_points - poses[k], axis=1)))
+    return PoseError(
+        f"pose {k} {poses[k].tolist()} is on the exit point of cable {robot.cables[s].name}: "
+        "the cable has no direction there"
+    )
 
 
 def _maybe_squeeze(array: np.ndarray, single: bool) -> np.ndarray:
