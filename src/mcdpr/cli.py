@@ -22,7 +22,9 @@ class _Parser(argparse.ArgumentParser):
     """An argparse parser whose errors are one line, ``mcdpr: error: …``, and exit code 2."""
 
     def error(self, message):
-        raise _UsageError(f"{self.prog}: {message}")
+        command = self.prog.removeprefix("mcdpr").strip()
+        where = f"{command}: " if command else ""
+        raise _UsageError(f"mcdpr: error: {where}{message} (see '{self.prog} --help')")
 
 
 def _finite(text: str) -> float:
@@ -341,7 +343,7 @@ def main(argv=None) -> int:
             print(f"mcdpr: error: {error}", file=sys.stderr)
             return EXIT_USAGE
     except _UsageError as error:
-        print(f"{error} (see 'mcdpr --help')" if "mcdpr" in str(error) else f"mcdpr: error: {error}", file=sys.stderr)
+        print(error, file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("mcdpr: interrupted; no output written", file=sys.stderr)
