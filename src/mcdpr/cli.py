@@ -348,6 +348,12 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("mcdpr: interrupted; no output written", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # The reader of our standard output went away (as with `| head`): stop quietly.
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
 
 
 if __name__ == "__main__":

@@ -40,11 +40,11 @@ def _aws_panel(robot: Robot, pose, ax, *, method="hsm", with_planes=False):
     a1 = compute_available_wrench_set(robot, pose, tipping=False, method=method)
     a2 = compute_available_wrench_set(robot, pose, tipping=True, method=method)
     plots.plot_wrench_set(a1, ax=ax, color=A1_COLOUR, fill=False, label="$\\mathcal{A}_1$ (cables)")
-    plots.plot_wrench_set(a2, ax=ax, color=A2_COLOUR, label="$\\mathcal{A}_2$ (no tipping)")
+    plots.plot_wrench_set(a2, ax=ax, color=A2_COLOUR, label="$\\mathcal{A}_2$ (cables, bases stay down)")
     plots.plot_required(robot.required_wrench_set, ax=ax)
     if with_planes:
         plots.plot_hyperplanes(hyperplanes(robot, pose), ax=ax)
-    ax.legend(fontsize=7, loc="lower right")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
     ax.set_title(f"available wrench sets at p = ({pose[0]:g}, {pose[1]:g}) m", fontsize=9)
     return a1, a2
 

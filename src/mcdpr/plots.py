@@ -130,9 +130,23 @@ def plot_hyperplanes(planes: Hyperplanes, *, ax=None, extent=None, tipping_color
             zorder=1,
         )
         if tip:
-            artists.append(
-                ax.annotate(label.replace("tipping ", "$\\mathcal{H}$ "), foot, fontsize=7, color=tipping_color)
-            )
+            # Label the line near where it leaves the view, away from the crowded middle.
+            s = np.linspace(-span, span, 2001)
+            points = foot + s[:, None] * t
+            inside = (points[:, 0] > x0) & (points[:, 0] < x1) & (points[:, 1] > y0) & (points[:, 1] < y1)
+            if inside.any():
+                k = np.flatnonzero(inside)
+                at = points[k[int(0.92 * (len(k) - 1))]]
+                artists.append(
+                    ax.annotate(
+                        label.replace("tipping ", "$\\mathcal{H}$ "),
+                        at,
+                        fontsize=7,
+                        color=tipping_color,
+                        ha="center",
+                        va="bottom",
+                    )
+                )
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     return artists
