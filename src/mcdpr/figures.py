@@ -140,7 +140,7 @@ def figure_7b(robot: Robot, wmap=None, *, resolution=(500, 300)):
     return fig
 
 
-PAPER_POSES = {"three": (0.8, 0.5), "four": (1.0, 0.6)}
+PAPER_POSES = {"three": (0.8, 0.5), "four": (0.8, 0.5)}
 
 
 def make_paper_figures(out_dir) -> list[Path]:
