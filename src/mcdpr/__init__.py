@@ -30,7 +30,10 @@ _PUBLIC = {
         "unit_vectors",
         "wrench_matrix",
     ),
+    "simulation": ("PoseSimulation", "TrajectorySimulation", "build_mjcf", "simulate_poses", "simulate_trajectory"),
+    "tension_distribution": ("TensionDistribution", "contact_forces", "distribute_tensions"),
     "tension_space": ("TensionSpace", "tension_space"),
+    "trajectory": ("TrajectoryAnalysis", "analyse_trajectory"),
     "workspace": ("WorkspaceMap", "compute_workspace"),
     "wrench_set": ("Hyperplanes", "WrenchSet", "compute_available_wrench_set", "hyperplanes", "tension_spaces"),
 }

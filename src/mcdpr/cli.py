@@ -283,6 +283,161 @@ def cmd_figures(args) -> int:
     return 0
 
 
+def _read_path(path):
+    """Waypoints (N, 2) and their times (or None) from a CSV with header x,y and optional t."""
+    from ._files import read_points_csv
+    from .errors import McdprError
+
+    poses, extra = read_points_csv(path, ("x", "y"))
+    unknown = sorted(set(extra) - {"t"})
+    if unknown:
+        raise McdprError(f"{path}: line 1: unknown column {unknown[0]!r}; expected x,y and optionally t")
+    times = extra.get("t")
+    if times is not None and len(times) > 1 and (times[1:] <= times[:-1]).any():
+        k = int((times[1:] <= times[:-1]).argmax()) + 3
+        raise McdprError(f"{path}: line {k}, column t: times must be increasing")
+    return poses, times
+
+
+def _poses_in(robot, path, poses):
+    """Validate the poses of a file, naming the file in the error."""
+    from .errors import PoseError
+    from .statics import as_poses
+
+    try:
+        as_poses(robot, poses)
+    except PoseError as error:
+        raise PoseError(f"{path}: {error}") from None
+
+
+def cmd_trajectory(args) -> int:
+    from ._files import check_output_path, dumps_json, save_figure, write_text
+    from .trajectory import analyse_trajectory, trajectory_csv, trajectory_json
+
+    robot = _load(args.robot)
+    for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.csv, (".csv",)), (args.json, (".json",))):
+        if path:
+            check_output_path(path, suffixes)
+    poses, times = _read_path(args.path)
+    _poses_in(robot, args.path, poses)
+    report = analyse_trajectory(robot, poses, times=times)
+    counts = report.evaluation.counts()
+    print(f"{robot.name}: {len(report)} waypoints: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
+    margin = report.evaluation.margin
+    k_min = int(margin.argmin())
+    print(f"  smallest margin {margin[k_min]:.6g} N at waypoint {k_min} ({poses[k_min, 0]:g}, {poses[k_min, 1]:g})")
+    forces = report.stabilising.contact_forces
+    if forces.count():
+        print(f"  smallest contact force with stabilising tensions: {forces.min():.6g} N")
+    first = report.first_tipping
+    if first is None:
+        print("  no waypoint where a base would tip")
+    else:
+        when = f", t = {times[first]:g} s" if times is not None else ""
+        print(f"  first waypoint where a base would tip: {first} ({poses[first, 0]:g}, {poses[first, 1]:g}){when}")
+        print(f"    {report.reasons[first]}")
+    other = report.first_not_feasible
+    if other is not None and other != first:
+        print(f"  first waypoint that is not feasible: {other} ({report.evaluation.status_labels[other]})")
+    if args.csv:
+        write_text(args.csv, trajectory_csv(robot, report))
+        print(f"  table: {args.csv}")
+    if args.json:
+        write_text(args.json, dumps_json(trajectory_json(robot, report)))
+        print(f"  json: {args.json}")
+    if args.output:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from .trajectory import figure_trajectory
+
+        fig = figure_trajectory(robot, report)
+        save_figure(fig, args.output)
+        plt.close(fig)
+        print(f"  figure: {args.output}")
+    return 0
+
+
+def cmd_simulate(args) -> int:
+    from ._files import check_output_path, format_float, read_points_csv, save_figure, write_text
+    from .errors import McdprError
+    from .simulation import simulate_poses, simulate_trajectory
+
+    robot = _load(args.robot)
+    check_output_path(args.output, (".csv",))
+    if args.plot:
+        if not args.trajectory:
+            raise McdprError("--plot draws tilt against time along a path: use it with --trajectory")
+        check_output_path(args.plot, (".png", ".pdf", ".svg"))
+    timing = {"tilt_threshold_deg": args.tilt_threshold, "ramp_time": args.ramp_time}
+    if args.poses:
+        poses, _ = read_points_csv(args.poses, ("x", "y"))
+        _poses_in(robot, args.poses, poses)
+        result = simulate_poses(robot, poses, hold_time=args.hold_time, **timing)
+        times = None
+    else:
+        poses, times = _read_path(args.trajectory)
+        _poses_in(robot, args.trajectory, poses)
+        result = simulate_trajectory(robot, poses, times=times, **timing)
+    header = ["x", "y"] + (["t"] if args.trajectory else [])
+    header += ["status", "tipped", "max_tilt_deg", "margin", "tensions", "agrees"]
+    lines = [",".join(header)]
+    labels = result.status_labels
+    agree = {"feasible": 0, "tipping": 0}
+    disagree = {"feasible": 0, "tipping": 0}
+    for k in range(len(poses)):
+        label = str(labels[k])
+        tipped = bool(result.tipped[k])
+        if label == "infeasible":
+            agrees = ""
+        else:
+            ok = tipped == (label == "tipping")
+            (agree if ok else disagree)[label] += 1
+            agrees = "true" if ok else "false"
+        row = [format_float(poses[k, 0]), format_float(poses[k, 1])]
+        if args.trajectory:
+            row.append(format_float(result.waypoint_times[k]))
+        row += [label, "true" if tipped else "false", format_float(result.max_tilt_deg[k])]
+        row += [format_float(result.margin[k]), result.applied.source[k], agrees]
+        lines.append(",".join(row))
+    write_text(args.output, "\n".join(lines) + "\n")
+    print(
+        f"{robot.name}: simulated {len(poses)} {'waypoints' if args.trajectory else 'poses'} in MuJoCo; "
+        f"{int(result.tipped.sum())} with a base tipped (tilt > {args.tilt_threshold:g} deg or a lifted contact)"
+    )
+    for label in ("feasible", "tipping"):
+        total = agree[label] + disagree[label]
+        if total:
+            expect = "tipped" if label == "tipping" else "stayed down"
+            print(f"  predicted {label}: {total}, {agree[label]} {expect} as predicted, {disagree[label]} did not")
+    if args.trajectory:
+        first = result.first_tipped
+        if first is None:
+            print("  no base tipped along the path")
+        else:
+            print(
+                f"  first waypoint with a base tipped in simulation: {first} ({poses[first, 0]:g}, {poses[first, 1]:g})"
+            )
+    print(f"  table: {args.output}")
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from .simulation import plot_tilt
+
+        fig, ax = plt.subplots(figsize=(7, 3.4))
+        plot_tilt(result, ax=ax, tilt_threshold_deg=args.tilt_threshold)
+        fig.tight_layout()
+        save_figure(fig, args.plot)
+        plt.close(fig)
+        print(f"  plot: {args.plot}")
+    return 0
+
+
 # --- parser ----------------------------------------------------------------------------------
 
 
@@ -327,6 +482,26 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("figures", help="draw the paper's kinds of figures for the bundled robots")
     p.add_argument("--out", required=True, help="folder for the figures")
     p.set_defaults(run=cmd_figures)
+
+    p = sub.add_parser("trajectory", help="status, margins, tensions and contact forces along a path")
+    p.add_argument("robot")
+    p.add_argument("path", help="CSV with header x,y (and optionally t, s)")
+    p.add_argument("-o", "--output", help="figure: path over the workspace map, tension and contact-force profiles")
+    p.add_argument("--csv", help="per-waypoint table as CSV")
+    p.add_argument("--json", help="per-waypoint results as JSON")
+    p.set_defaults(run=cmd_trajectory)
+
+    p = sub.add_parser("simulate", help="check the tipping prediction in MuJoCo (needs mcdpr[sim])")
+    p.add_argument("robot")
+    source = p.add_mutually_exclusive_group(required=True)
+    source.add_argument("--poses", help="CSV with header x,y: each pose simulated on its own")
+    source.add_argument("--trajectory", help="CSV with header x,y (and optionally t, s): one run along the path")
+    p.add_argument("-o", "--output", required=True, help="CSV out: x,y,status,tipped,max_tilt_deg,...")
+    p.add_argument("--plot", help="tilt against time along the trajectory (.png, .pdf or .svg)")
+    p.add_argument("--hold-time", type=_finite, default=0.4, help="seconds the tensions are held per pose")
+    p.add_argument("--ramp-time", type=_finite, default=0.1, help="seconds of the tensions' ramp from zero")
+    p.add_argument("--tilt-threshold", type=_finite, default=1.0, help="degrees of tilt that count as tipped")
+    p.set_defaults(run=cmd_simulate)
     return parser
 
 
