@@ -91,5 +91,7 @@ def tension_space(robot: Robot, pose, base: int, *, tipping: bool = True) -> Ten
         labels += [f"tipping {spec.name} left", f"tipping {spec.name} right"]
     A = np.vstack(rows)
     b = np.concatenate(rhs)
-    tolerance = 1e-9 * max(1.0, float(t_max.max(initial=0.0)))
+    # Relative to the robot's forces, like the wrench-set tolerance: an absolute floor (of 1 N)
+    # would accept tensions that miss a constraint by 0.1 % on a robot whose forces are µN.
+    tolerance = 1e-9 * robot.force_scale
     return TensionSpace(base, A, b, tuple(labels), polytope_vertices(A, b, tolerance=tolerance))
