@@ -179,18 +179,18 @@ def _hsm(robot: Robot, p: np.ndarray, tipping: bool) -> WrenchSet:
     cycle = clean_cycle(order_counter_clockwise(np.array(points).reshape(-1, 2)), tol)
     if len(cycle) < 3:
         return _from_cycle(cycle, None, None, None, tol, "hsm")
-    # A candidate hyperplane is a facet when a positive length of the polygon lies on it.
+    # Each edge of the cycle is a facet: it lies on the candidate hyperplane that holds both of its
+    # end points and whose normal is nearest to the edge's own. (Telling facets apart by their
+    # normals alone would merge distinct facets whose normals differ by a micro-radian.)
+    edge_normals, _ = edge_facets(cycle)
+    useful = np.array([k for k in range(len(n)) if planes.kind[k] != "auxiliary"])
     facets = []
-    for k in range(len(n)):
-        if planes.kind[k] == "auxiliary":
-            continue
-        on = cycle[np.abs(cycle @ n[k] - d[k]) <= tol]
-        tangent = E @ n[k]
-        if len(on) >= 2 and np.ptp(on @ tangent) > tol:
-            if not any(np.dot(n[k], n[f]) > 1 - 1e-12 for f in facets):
-                facets.append(k)
-    # Order facets like the edges of the cycle (by the angle of the normal).
-    facets.sort(key=lambda k: np.arctan2(n[k, 1], n[k, 0]))
+    for i, normal in enumerate(edge_normals):
+        ends = cycle[[i, (i + 1) % len(cycle)]]
+        on = useful[np.all(np.abs(ends @ n[useful].T - d[useful]) <= tol, axis=0)]
+        if len(on) == 0:  # rounding: fall back to the nearest normal
+            on = useful
+        facets.append(int(on[np.argmax(n[on] @ normal)]))
     return _from_cycle(cycle, n[facets], d[facets], [planes.labels[k] for k in facets], tol, "hsm")
 
 
