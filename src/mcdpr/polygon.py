@@ -8,13 +8,18 @@ from scipy.spatial import ConvexHull, QhullError
 from .statics import cross2
 
 
-def clean_cycle(vertices: np.ndarray, tolerance: float) -> np.ndarray:
+def clean_cycle(vertices: np.ndarray, tolerance: float, *, collinear: float | None = None) -> np.ndarray:
     """Drop repeated and collinear vertices from a counter-clockwise cycle.
 
-    A vertex closer than ``tolerance`` to its predecessor, or to the line through its two
-    neighbours, is not a corner of the polygon. What remains has 0, 1, 2 (a segment) or ≥ 3
-    vertices.
+    A vertex closer than ``tolerance`` to its predecessor, or closer than ``collinear`` (default:
+    ``tolerance``) to the line through its two neighbours, is not a corner of the polygon. What
+    remains has 0, 1, 2 (a segment) or ≥ 3 vertices.
+
+    Dropping a real corner that is within ``collinear`` of the chord turns two edges into one whose
+    normal is tilted by up to ``collinear / length`` of the shorter one; give a rounding-level
+    ``collinear`` when the facet normals matter.
     """
+    collinear = tolerance if collinear is None else collinear
     cycle = [np.asarray(v, float) for v in vertices]
     changed = True
     while changed and len(cycle) >= 2:
@@ -29,7 +34,7 @@ def clean_cycle(vertices: np.ndarray, tolerance: float) -> np.ndarray:
                 nxt = cycle[(k + 1) % len(cycle)]
                 chord = nxt - prev
                 length = np.linalg.norm(chord)
-                if length > tolerance and abs(cross2(chord, here - prev)) / length <= tolerance:
+                if length > tolerance and abs(cross2(chord, here - prev)) / length <= collinear:
                     del cycle[k]
                     changed = True
                     break
@@ -47,7 +52,7 @@ def order_counter_clockwise(points: np.ndarray) -> np.ndarray:
     return points[np.argsort(angle, kind="stable")]
 
 
-def convex_hull_polygon(points: np.ndarray, tolerance: float) -> np.ndarray:
+def convex_hull_polygon(points: np.ndarray, tolerance: float, *, collinear: float | None = None) -> np.ndarray:
     """Counter-clockwise vertices of the convex hull of ``points`` by Qhull (quickhull).
 
     Degenerate inputs (all points on a line or at one point) give a segment's two end points or
@@ -66,7 +71,7 @@ def convex_hull_polygon(points: np.ndarray, tolerance: float) -> np.ndarray:
             pass
         else:
             # For 2-D input, Qhull lists the hull's vertices counter-clockwise.
-            return clean_cycle(points[hull.vertices], tolerance)
+            return clean_cycle(points[hull.vertices], tolerance, collinear=collinear)
     if len(s) == 0 or s[0] <= tolerance:
         return centre[None, :]
     along = spread @ vt[0]

@@ -30,6 +30,8 @@ from .tension_space import TensionSpace, tension_space
 Method = Literal["hull", "hsm"]
 RELATIVE_TOLERANCE = 1e-9
 """Geometric tolerance of the wrench-set methods, relative to `Robot.force_scale`."""
+ROUNDING = 1e-12
+"""How far (relative to `Robot.force_scale`) a computed vertex may miss a hyperplane by rounding."""
 
 
 @dataclass(frozen=True)
@@ -167,16 +169,27 @@ def _hsm(robot: Robot, p: np.ndarray, tipping: bool) -> WrenchSet:
     if not np.isfinite(planes.offsets).all():
         return _empty("hsm", tol)
     n, d = planes.normals, planes.offsets
-    points = []
+    rounding = ROUNDING * robot.force_scale
+    candidates, violations = [], []
     for a in range(len(n)):
         for b in range(a + 1, len(n)):
             det = n[a, 0] * n[b, 1] - n[a, 1] * n[b, 0]
             if abs(det) < 1e-9:
                 continue
             x = np.linalg.solve(np.array([n[a], n[b]]), np.array([d[a], d[b]]))
-            if np.all(n @ x <= d + tol) and not any(np.linalg.norm(x - y) <= tol for y in points):
-                points.append(x)
-    cycle = clean_cycle(order_counter_clockwise(np.array(points).reshape(-1, 2)), tol)
+            violation = np.max(n @ x - d)
+            if violation <= rounding:
+                candidates.append(x)
+                violations.append(violation)
+    # A vertex of the set satisfies every hyperplane up to rounding. Accepting crossings that miss
+    # one by up to ``tol`` would admit points just outside the set where two nearly parallel lines
+    # cross, and tilt a short edge by ``tol / length`` (and with it the margins outside the set).
+    # Of points closer than ``tol``, keep the one that violates the hyperplanes least.
+    points = []
+    for k in np.argsort(violations, kind="stable"):
+        if not any(np.linalg.norm(candidates[k] - y) <= tol for y in points):
+            points.append(candidates[k])
+    cycle = clean_cycle(order_counter_clockwise(np.array(points).reshape(-1, 2)), tol, collinear=rounding)
     if len(cycle) < 3:
         return _from_cycle(cycle, None, None, None, tol, "hsm")
     # Each edge of the cycle is a facet: it lies on the candidate hyperplane that holds both of its
@@ -204,7 +217,7 @@ def _hull(robot: Robot, p: np.ndarray, tipping: bool) -> WrenchSet:
     # Vertices of T_2 are the Cartesian product of the bases' vertices (eq. 25); W maps them.
     per_base = [ts.vertices @ W[:, owner == j].T for j, ts in enumerate(spaces)]
     points = np.array([np.sum(combo, axis=0) for combo in product(*per_base)])
-    cycle = convex_hull_polygon(points, tol)
+    cycle = convex_hull_polygon(points, tol, collinear=ROUNDING * robot.force_scale)
     if len(cycle) < 3:
         return _from_cycle(cycle, None, None, None, tol, "hull")
     normals, offsets = edge_facets(cycle)
