@@ -12,8 +12,9 @@ def clean_cycle(vertices: np.ndarray, tolerance: float, *, collinear: float | No
     """Drop repeated and collinear vertices from a counter-clockwise cycle.
 
     A vertex closer than ``tolerance`` to its predecessor, or closer than ``collinear`` (default:
-    ``tolerance``) to the line through its two neighbours, is not a corner of the polygon. What
-    remains has 0, 1, 2 (a segment) or ≥ 3 vertices.
+    ``tolerance``) to the line through its two neighbours, is not a corner of the polygon, and a
+    polygon thinner than ``tolerance`` is a segment. What remains has 0, 1, 2 (a segment) or ≥ 3
+    vertices.
 
     Dropping a real corner that is within ``collinear`` of the chord turns two edges into one whose
     normal is tilted by up to ``collinear / length`` of the shorter one; give a rounding-level
@@ -38,6 +39,15 @@ def clean_cycle(vertices: np.ndarray, tolerance: float, *, collinear: float | No
                     del cycle[k]
                     changed = True
                     break
+    if len(cycle) >= 3:
+        # A polygon thinner than the tolerance is a segment: its two farthest vertices.
+        c = np.array(cycle)
+        edges = np.roll(c, -1, axis=0) - c
+        width = min(np.max(np.abs(cross2(e, c - a))) / np.linalg.norm(e) for e, a in zip(edges, c, strict=True))
+        if width <= tolerance:
+            far = np.linalg.norm(c[:, None, :] - c[None, :, :], axis=-1)
+            i, j = np.unravel_index(np.argmax(far), far.shape)
+            cycle = [c[i], c[j]]
     if len(cycle) == 2 and np.linalg.norm(cycle[1] - cycle[0]) <= tolerance:
         cycle = cycle[:1]
     return np.array(cycle).reshape(len(cycle), 2)
@@ -64,7 +74,9 @@ def convex_hull_polygon(points: np.ndarray, tolerance: float, *, collinear: floa
     centre = points.mean(axis=0)
     spread = points - centre
     _, s, vt = np.linalg.svd(spread, full_matrices=False)
-    if len(points) >= 3 and len(s) == 2 and s[1] > tolerance:
+    # Qhull decides what it can; clean_cycle then collapses a polygon thinner than the tolerance
+    # (a test on the singular values would depend on the number of points).
+    if len(points) >= 3 and len(s) == 2 and s[1] > 0:
         try:
             hull = ConvexHull(points)
         except QhullError:
