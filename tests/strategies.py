@@ -1,0 +1,212 @@
+"""Hypothesis strategies: valid random planar MCDPRs, poses, and the transformations of a robot.
+
+Everything here builds `mcdpr.Robot` values directly (the file layer has its own fuzz tests). A
+robot has 1-5 bases of 1-4 cables; each base is mobile or fixed, its contacts lie on one horizontal
+line (the ground, or a step of it), its centre of gravity is between its contacts unless asked
+otherwise. All forces of a robot (tension limits, base weights, the end-effector's weight and the
+required wrench set) share one drawn force unit between 1e-6 N and 1e6 N, and each quantity varies
+over one or two orders of magnitude about it; so tiny and huge robots are drawn as often as
+ordinary ones. Tension ranges include ``t_min = 0``, ``t_min = t_max`` and very narrow ranges.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from hypothesis import strategies as st
+
+from mcdpr import Base, Cable, Robot
+
+GRAVITY = 9.81
+
+# A force unit between 1e-6 N and 1e6 N: the ends, 1, and log-uniform values between.
+force_units = st.one_of(
+    st.sampled_from([1e-6, 1.0, 1e6]),
+    st.floats(-6.0, 6.0).map(lambda e: float(10.0**e)),
+)
+
+
+@st.composite
+def tension_ranges(draw, unit: float):
+    """``(t_min, t_max)`` in N, both multiples of ``unit``: zero, equal and narrow ranges included."""
+    kind = draw(st.sampled_from(["zero_min", "range", "range", "equal", "narrow"]))
+    t_min = 0.0 if kind == "zero_min" else draw(st.floats(0.0, 5.0)) * unit
+    if kind == "equal":
+        return t_min, t_min
+    width = draw(st.floats(1e-6, 1e-3)) if kind == "narrow" else draw(st.floats(0.5, 60.0))
+    return t_min, t_min + width * unit
+
+
+@st.composite
+def bases(draw, x0: float, unit: float, *, ground: float = 0.0, cog_inside: bool = True, max_cables: int = 4):
+    """One base whose left contact is at ``(x0, ground)``."""
+    width = draw(st.floats(0.1, 0.6))
+    contacts = [[x0, ground], [x0 + width, ground]]
+    if draw(st.booleans()) and draw(st.booleans()):
+        # A middle contact (a caster): it never matters, only the outer two do.
+        contacts.insert(1, [x0 + draw(st.floats(0.1, 0.9)) * width, ground])
+    q = draw(st.integers(1, max_cables))
+    cables = []
+    for i in range(q):
+        exit_point = [x0 + draw(st.floats(-0.2, width + 0.2)), ground + draw(st.floats(0.05, 2.0))]
+        t_min, t_max = draw(tension_ranges(unit))
+        cables.append(Cable(f"C{i + 1}", np.array(exit_point), float(t_min), float(t_max)))
+    if cog_inside:
+        cog_x = x0 + draw(st.floats(0.0, 1.0)) * width
+    else:
+        cog_x = x0 + draw(st.one_of(st.floats(-0.5, -0.01), st.floats(1.01, 1.5))) * width
+    mass = draw(st.floats(0.05, 15.0)) * unit / GRAVITY
+    return Base(
+        name="M",
+        mass=float(mass),
+        center_of_mass=np.array([cog_x, ground + draw(st.floats(0.02, 0.5))]),
+        contacts=np.array(contacts),
+        cables=tuple(cables),
+        fixed=draw(st.integers(0, 4)) == 0,
+    )
+
+
+def _rename(bases_):
+    out = []
+    for j, b in enumerate(bases_):
+        cables = tuple(replace(c, name=f"C{i + 1}{j + 1}") for i, c in enumerate(b.cables))
+        out.append(replace(b, name=f"M{j + 1}", cables=cables))
+    return tuple(out)
+
+
+@st.composite
+def required_sets(draw, weight: float, unit: float):
+    """1-4 vertices of a required wrench set about the force ``(0, weight)`` that holds P up."""
+    k = draw(st.integers(1, 4))
+    centre = np.array([0.0, weight])
+    if k == 1 and draw(st.booleans()):
+        return centre[None, :]
+    if k == 4 and draw(st.booleans()):
+        half = np.array([draw(st.floats(0.01, 3.0)), draw(st.floats(0.01, 3.0))]) * unit
+        return centre + half * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]])
+    offsets = [[draw(st.floats(-3.0, 3.0)) * unit, draw(st.floats(-3.0, 3.0)) * unit] for _ in range(k)]
+    return centre + np.array(offsets)
+
+
+@st.composite
+def robots(draw, *, min_bases: int = 1, max_bases: int = 5, max_cables: int = 4, cog_inside: bool = True):
+    """A valid random planar MCDPR (see the module docstring)."""
+    unit = draw(force_units)
+    p = draw(st.integers(min_bases, max_bases))
+    steps = draw(st.booleans())
+    out = []
+    x = 0.0
+    for _ in range(p):
+        ground = draw(st.floats(-0.3, 0.3)) if steps else 0.0
+        out.append(draw(bases(x, unit, ground=ground, cog_inside=cog_inside, max_cables=max_cables)))
+        x += draw(st.floats(0.7, 3.0))
+    ee_mass = draw(st.floats(0.0, 3.0)) * unit / GRAVITY
+    robot = Robot(name="hypothesis", bases=_rename(out), end_effector_mass=float(ee_mass), gravity=GRAVITY)
+    if draw(st.booleans()):
+        robot = robot.with_required_wrench_set(draw(required_sets(ee_mass * GRAVITY, unit)))
+    return robot
+
+
+def pose_box(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    """A box over and around the robot, from below the ground to above its highest exit point."""
+    points = np.vstack([robot.exit_points] + [b.contacts for b in robot.bases])
+    lo = points.min(axis=0) - [0.5, 0.3]
+    hi = points.max(axis=0) + [0.5, 0.5]
+    return lo, hi
+
+
+@st.composite
+def poses(draw, robot: Robot, *, min_size: int = 1, max_size: int = 4):
+    """Poses over and around ``robot``, at least 1e-6 m away from every cable exit point."""
+    lo, hi = pose_box(robot)
+    n = draw(st.integers(min_size, max_size))
+    out = []
+    for _ in range(n):
+        p = np.array([draw(st.floats(lo[0], hi[0])), draw(st.floats(lo[1], hi[1]))])
+        if np.min(np.linalg.norm(robot.exit_points - p, axis=1)) > 1e-6:
+            out.append(p)
+    if not out:
+        out.append((lo + hi) / 2 + [1e-3, 0.0])
+    return np.array(out)
+
+
+@st.composite
+def robots_and_poses(draw, **robot_kwargs):
+    robot = draw(robots(**robot_kwargs))
+    return robot, draw(poses(robot))
+
+
+# --- transformations of a robot -------------------------------------------------------------------
+
+
+def _map_points(robot: Robot, f, *, mirror: bool = False) -> Robot:
+    bases_ = []
+    for b in robot.bases:
+        contacts = np.array([f(c) for c in b.contacts])
+        if mirror:
+            contacts = contacts[::-1]  # left contact first: a mirror swaps left and right
+        cables = tuple(replace(c, exit_point=f(c.exit_point)) for c in b.cables)
+        bases_.append(replace(b, center_of_mass=f(b.center_of_mass), contacts=contacts, cables=cables))
+    return replace(robot, bases=tuple(bases_))
+
+
+def translated(robot: Robot, dx: float) -> Robot:
+    """The robot moved by ``dx`` along the ground."""
+    return _map_points(robot, lambda a: np.asarray(a, float) + [dx, 0.0])
+
+
+def mirrored(robot: Robot) -> Robot:
+    """The robot mirrored about the vertical axis ``x = 0``; the required set mirrors too."""
+    flip = np.array([-1.0, 1.0])
+    out = _map_points(robot, lambda a: np.asarray(a, float) * flip, mirror=True)
+    out = replace(out, bases=tuple(reversed(out.bases)))
+    return out.with_required_wrench_set(robot.required_wrench_set * flip)
+
+
+def symmetric(robot: Robot) -> Robot:
+    """A robot equal to its own mirror image: ``robot`` moved right of ``x = 0.1`` plus its mirror.
+
+    The required set is symmetrised too (each vertex and its mirror image).
+    """
+    x_min = min(min(b.contacts[:, 0].min(), b.center_of_mass[0]) for b in robot.bases)
+    x_min = min(x_min, robot.exit_points[:, 0].min())
+    right = translated(robot, 0.1 - x_min)
+    left = mirrored(right)
+    R = robot.required_wrench_set
+    both = np.vstack([R, R * [-1.0, 1.0]])
+    return replace(right, bases=_rename(left.bases + right.bases)).with_required_wrench_set(both)
+
+
+def scaled(robot: Robot, k: float) -> Robot:
+    """Every mass, tension limit and required force multiplied by ``k`` (geometry unchanged)."""
+    bases_ = []
+    for b in robot.bases:
+        cables = tuple(replace(c, t_min=c.t_min * k, t_max=c.t_max * k) for c in b.cables)
+        bases_.append(replace(b, mass=b.mass * k, cables=cables))
+    out = replace(robot, bases=tuple(bases_), end_effector_mass=robot.end_effector_mass * k)
+    return out.with_required_wrench_set(robot.required_wrench_set * k)
+
+
+def normalised(robot: Robot) -> Robot:
+    """The robot with its forces divided by `Robot.force_scale`: every force of order one."""
+    return scaled(robot, 1.0 / robot.force_scale)
+
+
+# --- budgets and counts -------------------------------------------------------------------------
+
+CASES: dict[str, list[int]] = {}
+"""Per property: [robots, poses] checked in this run (printed by conftest at the end)."""
+
+
+def count_cases(name: str, robots_: int, poses_: int) -> None:
+    entry = CASES.setdefault(name, [0, 0])
+    entry[0] += robots_
+    entry[1] += poses_
+
+
+def budget(fraction: float):
+    """``settings`` with ``fraction`` of the active profile's ``max_examples`` (at least 5)."""
+    from hypothesis import settings
+
+    return settings(max_examples=max(5, round(settings.default.max_examples * fraction)))
