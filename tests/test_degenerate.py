@@ -274,3 +274,35 @@ def test_the_public_tension_space_function_is_callable():
 
     r = two_bases()
     assert mcdpr.tension_space(r, [1.0, 0.5], 0).vertices.shape[1] == 2
+
+
+def sliver_robot():
+    """Found by the properties: from P = (0, 2), exit points (1e-9, 1) and (0, 1.5) give two
+    downward cables 1e-9 rad apart; A_1 = A_2 is a parallelogram 2e-6 N long and 5e-16 N wide,
+    thinner than the tolerance (4e-15 N): a segment. R = (0, 1e-6) is 1e-6 N above its top end."""
+    return robot(
+        base(0.0, 0.5, ((1e-9, 1.0), (0.0, 1.5)), t=(0.0, 1e-6), mass=1e-7, fixed=True),
+        mass=1e-7,
+        required=[[0.0, 1e-6]],
+    )
+
+
+def test_a_sliver_thinner_than_the_tolerance_is_a_segment_for_hull_and_hsm():
+    r = sliver_robot()
+    for method in ("hull", "hsm"):
+        ws = mcdpr.compute_available_wrench_set(r, [0.0, 2.0], method=method)
+        assert ws.dimension == 1
+        assert mcdpr.capacity_margin(ws, r.required_wrench_set) == pytest.approx(-1e-6, rel=1e-6)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="engine._minkowski_margin decides that A is 2-D when two edge normals differ by more "
+    "than 1e-12 rad, whatever the width of the sum; hull and hsm call a polygon thinner than the "
+    "tolerance a segment. On this sliver the engine's facet margin is -1e-15 N, theirs -1e-6 N "
+    "(minus the distance to the segment). engine.py is another session's file: deciding by the "
+    "width min_e h(e) + h(-e) <= tol there would make them agree.",
+)
+def test_the_engine_agrees_on_a_sliver():
+    r = sliver_robot()
+    assert mcdpr.evaluate(r, [0.0, 2.0]).margin[0] == pytest.approx(-1e-6, rel=1e-6)
