@@ -157,6 +157,8 @@ def _load_mapping(path: Path):
         raise RobotFileError(str(path), where, f"invalid YAML: {problem}") from None
     except RecursionError:
         raise RobotFileError(str(path), "", "nested too deeply") from None
+    except ValueError as error:  # e.g. an integer of more than 4300 digits (int_max_str_digits)
+        raise RobotFileError(str(path), "", f"cannot be read: {error}") from None
     if not isinstance(data, dict):
         raise RobotFileError(str(path), "", "the file must hold a mapping with keys name, end_effector, bases")
     return data
