@@ -205,8 +205,8 @@ def count_cases(name: str, robots_: int, poses_: int) -> None:
     entry[1] += poses_
 
 
-def budget(fraction: float):
+def budget(fraction: float, **kwargs):
     """``settings`` with ``fraction`` of the active profile's ``max_examples`` (at least 5)."""
     from hypothesis import settings
 
-    return settings(max_examples=max(5, round(settings.default.max_examples * fraction)))
+    return settings(max_examples=max(5, round(settings.default.max_examples * fraction)), **kwargs)
