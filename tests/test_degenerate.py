@@ -306,3 +306,17 @@ def test_a_sliver_thinner_than_the_tolerance_is_a_segment_for_hull_and_hsm():
 def test_the_engine_agrees_on_a_sliver():
     r = sliver_robot()
     assert mcdpr.evaluate(r, [0.0, 2.0]).margin[0] == pytest.approx(-1e-6, rel=1e-6)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="Found by tests/test_fuzz_cli.py: at |p| ~ 1e200 m the squared distance to an exit point "
+    "overflows, every cable direction becomes 0 and the engine reports margin 0 (feasible) while hsm "
+    "reports -inf; at 1e100 m both give -5.297 N. A fix needs a bound on the coordinates (a "
+    "PoseError) on the engine path of evaluate() (evaluation.py/engine.py, being edited by others).",
+)
+@pytest.mark.parametrize("method", ["minkowski", "hsm"])
+def test_a_pose_so_far_away_that_distances_overflow(method):
+    r = mcdpr.load_robot(mcdpr.example_path("two_bases_four_cables"))
+    near, far = (mcdpr.evaluate(r, [[x, 0.5]], method=method).margin[0] for x in (1e100, 1e200))
+    assert far == pytest.approx(near, rel=1e-9)
