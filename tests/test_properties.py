@@ -342,6 +342,9 @@ def test_scaling_all_forces_by_k_scales_margins_by_k(case, k):
     robot, P = case
     big = scaled(robot, k)
     assume(big.force_scale > 0)
+    # Whether A_2 is empty is decided to a tolerance: poses within it of empty are left out.
+    P = np.array([p for p in P if abs(_emptiness_slack(robot, p)) > BAND * robot.force_scale])
+    assume(len(P) > 0)
     a = mcdpr.evaluate(robot, P)
     b = mcdpr.evaluate(big, P)
     inf = np.isinf(a.margin)
