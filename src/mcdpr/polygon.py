@@ -7,6 +7,10 @@ from scipy.spatial import ConvexHull, QhullError
 
 from .statics import cross2
 
+PARALLEL_SINE = 1e-9
+"""Two directions whose angle has a smaller sine are parallel: the hyperplane-shifting method does not
+intersect such lines (the crossing is ill-conditioned), so neither method keeps a corner that turns by less."""
+
 
 def clean_cycle(vertices: np.ndarray, tolerance: float, *, collinear: float | None = None) -> np.ndarray:
     """Drop repeated and collinear vertices from a counter-clockwise cycle.
@@ -18,7 +22,8 @@ def clean_cycle(vertices: np.ndarray, tolerance: float, *, collinear: float | No
 
     Dropping a real corner that is within ``collinear`` of the chord turns two edges into one whose
     normal is tilted by up to ``collinear / length`` of the shorter one; give a rounding-level
-    ``collinear`` when the facet normals matter.
+    ``collinear`` when the facet normals matter. A vertex where the boundary turns by less than
+    `PARALLEL_SINE` is never a corner.
     """
     collinear = tolerance if collinear is None else collinear
     cycle = [np.asarray(v, float) for v in vertices]
@@ -35,7 +40,9 @@ def clean_cycle(vertices: np.ndarray, tolerance: float, *, collinear: float | No
                 nxt = cycle[(k + 1) % len(cycle)]
                 chord = nxt - prev
                 length = np.linalg.norm(chord)
-                if length > tolerance and abs(cross2(chord, here - prev)) / length <= collinear:
+                before, after = here - prev, nxt - here
+                turn = abs(cross2(before, after)) / (np.linalg.norm(before) * np.linalg.norm(after))
+                if length > tolerance and (abs(cross2(chord, here - prev)) / length <= collinear or turn < PARALLEL_SINE):
                     del cycle[k]
                     changed = True
                     break

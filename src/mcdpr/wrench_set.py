@@ -23,7 +23,7 @@ from typing import Literal
 import numpy as np
 
 from .model import Robot
-from .polygon import clean_cycle, convex_hull_polygon, edge_facets, order_counter_clockwise
+from .polygon import PARALLEL_SINE, clean_cycle, convex_hull_polygon, edge_facets, order_counter_clockwise
 from .statics import E, as_poses, tipping_constraints, unit_vectors, wrench_matrix
 from .tension_space import TensionSpace, tension_space
 
@@ -174,7 +174,7 @@ def _hsm(robot: Robot, p: np.ndarray, tipping: bool) -> WrenchSet:
     for a in range(len(n)):
         for b in range(a + 1, len(n)):
             det = n[a, 0] * n[b, 1] - n[a, 1] * n[b, 0]
-            if abs(det) < 1e-9:
+            if abs(det) < PARALLEL_SINE:
                 continue
             x = np.linalg.solve(np.array([n[a], n[b]]), np.array([d[a], d[b]]))
             violation = np.max(n @ x - d)
