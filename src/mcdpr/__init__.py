@@ -36,6 +36,13 @@ _PUBLIC = {
     "trajectory": ("TrajectoryAnalysis", "analyse_trajectory"),
     "workspace": ("WorkspaceMap", "compute_workspace"),
     "wrench_set": ("Hyperplanes", "WrenchSet", "compute_available_wrench_set", "hyperplanes", "tension_spaces"),
+    # n dimensions: spatial robots, rigid-body end-effectors, wheel slip (issue 5).
+    "platform": ("pose_columns", "rotation_matrix", "wrench_matrix_nd"),
+    "constraints": ("BaseConstraints", "base_constraints", "support_polygon"),
+    "wrench_set_nd": ("WrenchSetND", "compute_wrench_set_nd", "tension_spaces_nd"),
+    "evaluation_nd": ("evaluate_nd",),
+    "kernel_nd": ("feasibility_status",),
+    "workspace_nd": ("VolumeMap", "compute_planar_map", "compute_slice", "compute_volume_map"),
 }
 _MODULE_OF = {name: module for module, names in _PUBLIC.items() for name in names}
 

@@ -89,7 +89,17 @@ def cmd_check(args) -> int:
     print(f"  name: {robot.name}")
     if robot.source:
         print(f"  source: {robot.source}")
-    print(f"  end-effector: point mass {robot.end_effector_mass:g} kg, gravity {robot.gravity:g} m/s^2")
+    kind = {"point": "point mass", "planar_body": "planar rigid body", "rigid_body": "6-DoF rigid body"}
+    print(
+        f"  end-effector: {kind[robot.end_effector_kind]} {robot.end_effector_mass:g} kg, "
+        f"gravity {robot.gravity:g} m/s^2"
+    )
+    if robot.wrench_dim > robot.dim:
+        from .platform import pose_columns
+
+        print(
+            f"  pose: {','.join(pose_columns(robot))}; characteristic length {robot.characteristic_length:g} m"
+        )
     print(f"  required wrench set: {len(robot.required_wrench_set)} vertex(es) {robot.required_wrench_set.tolist()} N")
     print(f"  {len(robot.bases)} bases, {robot.num_cables} cables:")
     for base in robot.bases:

@@ -18,7 +18,12 @@ EvaluationMethod = Literal["minkowski", "hsm", "hull"]
 
 
 class Status(IntEnum):
-    """Workspace class of a pose (Fig. 7b), ordered from worst to best."""
+    """Workspace class of a pose (Fig. 7b).
+
+    Codes 0-2 are the planar classes, ordered from worst to best. ``SLIPPING`` (3) was added for
+    robots that model wheel slip (`mcdpr.evaluation_nd`); it never occurs without friction. In
+    severity it lies between ``TIPPING`` and ``FEASIBLE``.
+    """
 
     INFEASIBLE = 0
     """The cables cannot apply R even if no base could tip: ``R ⊄ A_1`` (red)."""
@@ -26,6 +31,8 @@ class Status(IntEnum):
     """The cables could apply R, but a base would tip: ``R ⊆ A_1``, ``R ⊄ A_2`` (blue)."""
     FEASIBLE = 2
     """R can be applied with every base on the ground: ``R ⊆ A_2`` (green)."""
+    SLIPPING = 3
+    """R can be applied with no base tipping, but only if some base slides on the ground."""
 
     @property
     def label(self) -> str:
@@ -33,6 +40,8 @@ class Status(IntEnum):
 
 
 STATUS_LABELS = np.array([s.label for s in Status])
+REPORT_ORDER = (Status.FEASIBLE, Status.SLIPPING, Status.TIPPING, Status.INFEASIBLE)
+"""The order in which classes are reported (best first)."""
 
 
 def classify(margin: np.ndarray, cable_margin: np.ndarray) -> np.ndarray:
@@ -56,12 +65,16 @@ class Evaluation:
         Capacity margin of R against ``A_1`` (cable limits only), N.
     status : ndarray of int8, shape (N,)
         `Status` codes; `status_labels` gives the names.
+    tipping_margin : ndarray, shape (N,), or None
+        For robots that model wheel slip: the margin with tension limits and tipping but no slip
+        (`mcdpr.evaluation_nd`); ``None`` otherwise (it would equal ``margin``).
     """
 
     poses: np.ndarray
     margin: np.ndarray
     cable_margin: np.ndarray
     status: np.ndarray
+    tipping_margin: np.ndarray | None = None
 
     @property
     def status_labels(self) -> np.ndarray:
@@ -71,7 +84,8 @@ class Evaluation:
     def counts(self) -> dict[str, int]:
         """How many poses fall in each class."""
         found = np.bincount(self.status, minlength=len(Status))
-        return {s.label: int(found[s]) for s in reversed(Status)}
+        shown = [s for s in REPORT_ORDER if s != Status.SLIPPING or self.tipping_margin is not None]
+        return {s.label: int(found[s]) for s in shown}
 
 
 def _margins_per_pose(robot: Robot, poses: np.ndarray, method: str):
@@ -120,6 +134,10 @@ def evaluate(robot: Robot, poses, *, method: EvaluationMethod = "minkowski") -> 
     """
     if method not in ("minkowski", "hsm", "hull"):
         raise ValueError(f"unknown method {method!r}; expected 'minkowski', 'hsm' or 'hull'")
+    if not robot.is_planar_point:
+        from .evaluation_nd import evaluate_nd
+
+        return evaluate_nd(robot, poses, method=method)
     if method != "minkowski":
         P, _ = as_poses(robot, poses)
         margin, cable_margin = _margins_per_pose(robot, P, method)

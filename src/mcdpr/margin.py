@@ -38,8 +38,12 @@ def capacity_margin(available: WrenchSet, required) -> float:
     r = np.atleast_2d(np.asarray(required, float))
     if available.is_empty:
         return -np.inf
-    if available.dimension == 2:
+    if available.dimension == available.vertices.shape[1]:
         return float(np.min(available.offsets[None, :] - r @ available.normals.T))
+    if available.vertices.shape[1] != 2:
+        # An n-D set of lower dimension (`mcdpr.wrench_set_nd.WrenchSetND`): the same definition.
+        distance = float(np.max(available.distance(r)))
+        return 0.0 if distance <= available.tolerance else -distance
     v = available.vertices
     distance = float(np.max(distance_to_segment(r, v[0], v[-1])))
     return 0.0 if distance <= available.tolerance else -distance

@@ -12,11 +12,17 @@ from .model import Robot
 from .tension_space import TensionSpace
 from .wrench_set import Hyperplanes, WrenchSet
 
-STATUS_COLOURS = {Status.FEASIBLE: "#2ca02c", Status.TIPPING: "#1f5fbf", Status.INFEASIBLE: "#d62728"}
+STATUS_COLOURS = {
+    Status.FEASIBLE: "#2ca02c",
+    Status.TIPPING: "#1f5fbf",
+    Status.INFEASIBLE: "#d62728",
+    Status.SLIPPING: "#ff9f1c",
+}
 STATUS_TEXT = {
     Status.FEASIBLE: "feasible",
     Status.TIPPING: "a base tips",
     Status.INFEASIBLE: "cables cannot hold it",
+    Status.SLIPPING: "a base slips",
 }
 
 
@@ -210,7 +216,8 @@ def plot_workspace(wmap, *, ax=None, robot: Robot | None = None, legend=True):
         ax.set_xlim(wmap.extent[0], wmap.extent[1])
         ax.set_ylim(min(wmap.extent[2], -0.05), wmap.extent[3])
     if legend:
-        handles = [Patch(color=STATUS_COLOURS[s], label=STATUS_TEXT[s]) for s in reversed(Status)]
+        shown = [s for s in reversed(Status) if s != Status.SLIPPING or getattr(wmap, "models_slip", False)]
+        handles = [Patch(color=STATUS_COLOURS[s], label=STATUS_TEXT[s]) for s in shown]
         artists.append(
             ax.legend(
                 handles=handles, loc="upper center", fontsize=8, ncol=3, bbox_to_anchor=(0.5, -0.12), frameon=False

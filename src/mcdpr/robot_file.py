@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 import numpy as np
 import yaml
@@ -18,10 +18,12 @@ from .errors import RobotFileError
 from .model import Base, Cable, Robot
 
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
-# A point is a list of coordinates: 2 for planar robots (x, y); 3 is reserved for spatial robots.
+# A point is a list of coordinates: 2 for planar robots (x, y), 3 for spatial robots (x, y, z).
 Point = Annotated[list[FiniteFloat], Field(min_length=2, max_length=3)]
 
-SUPPORTED_DIMS = (2,)
+SUPPORTED_DIMS = (2, 3)
+# Wrench components of each end-effector kind: (f_x, f_y, m_z) and (f_x, f_y, f_z, m_x, m_y, m_z).
+_KIND_DIMS = {"planar_body": (2, 3), "rigid_body": (3, 6)}
 
 
 class _Spec(BaseModel):
@@ -31,6 +33,11 @@ class _Spec(BaseModel):
 class CableSpec(_Spec):
     name: str | None = None
     exit_point: Point = Field(description="Cable exit point a_ij on the base, m.")
+    attachment: Point | None = Field(
+        None,
+        description="Attachment point b_ij on a rigid-body end-effector, in the platform frame, m "
+        "(default: the platform's reference point). Not allowed for a point mass.",
+    )
     tension: Annotated[list[FiniteFloat], Field(min_length=2, max_length=2)] = Field(
         description="Tension limits [t_min, t_max], N, with 0 <= t_min <= t_max."
     )
@@ -55,12 +62,24 @@ class BaseSpec(_Spec):
         min_length=2, description="Ground contact points, left to right, m (planar: on one horizontal line)."
     )
     fixed: bool = Field(False, description="True for a base bolted to the ground: it cannot tip.")
+    friction: FiniteFloat | None = Field(
+        None, ge=0, description="Coulomb friction coefficient of the base on the ground (wheel slip); none: no slip."
+    )
     cables: list[CableSpec] = Field(min_length=1)
     description: str | None = None
 
 
 class EndEffectorSpec(_Spec):
-    mass: FiniteFloat = Field(ge=0, description="Mass of the point-mass end-effector, kg.")
+    kind: Literal["point", "planar_body", "rigid_body"] = Field(
+        "point",
+        description="point: a point mass; planar_body: pose (x, y, theta), wrench (f_x, f_y, m_z); "
+        "rigid_body: pose (x, y, z, roll, pitch, yaw), R = Rz(yaw) Ry(pitch) Rx(roll), wrench (f, m). "
+        "Poses locate the platform's reference point, its centre of mass.",
+    )
+    mass: FiniteFloat = Field(ge=0, description="Mass of the end-effector, kg.")
+    inertia: list[FiniteFloat] | None = Field(
+        None, description="Optional inertia (not used by the statics), kg m^2, for simulators."
+    )
 
 
 class RobotSpec(_Spec):
@@ -69,7 +88,15 @@ class RobotSpec(_Spec):
     name: str = "robot"
     description: str | None = None
     source: str | None = Field(None, description="Where the numbers come from.")
-    gravity: FiniteFloat = Field(9.81, gt=0, description="Gravitational acceleration, m/s^2, along -y.")
+    gravity: FiniteFloat = Field(
+        9.81, gt=0, description="Gravitational acceleration, m/s^2, along -y (planar) or -z (spatial)."
+    )
+    characteristic_length: FiniteFloat = Field(
+        1.0,
+        gt=0,
+        description="Length L, m, that makes moments commensurable with forces in capacity margins: "
+        "facet normals are unit in the metric |(f, m / L)|.",
+    )
     end_effector: EndEffectorSpec
     bases: list[BaseSpec] = Field(min_length=1)
     required_wrench_set: list[Point] | None = Field(
@@ -107,11 +134,44 @@ class RobotSpec(_Spec):
             raise _FieldError(
                 "bases[0].cables[0].exit_point", f"{dim}-D points: only planar robots (2-D points) are supported so far"
             )
+        kind = self.end_effector.kind
+        point_dim, wrench_dim = _KIND_DIMS.get(kind, (dim, dim))
+        if point_dim != dim:
+            raise _FieldError("end_effector.kind", f"a {kind} end-effector needs {point_dim}-D points, got {dim}-D")
+        for j, base in enumerate(self.bases):
+            where = f"bases[{j}]"
+            for i, c in enumerate(base.cables):
+                if c.attachment is not None and kind == "point":
+                    raise _FieldError(
+                        f"{where}.cables[{i}].attachment", "a point-mass end-effector has no attachment points"
+                    )
+                if c.attachment is not None and len(c.attachment) != dim:
+                    raise _FieldError(
+                        f"{where}.cables[{i}].attachment", f"has {len(c.attachment)} coordinates, expected {dim}"
+                    )
+            if dim == 3:
+                _check_support_polygon(where, base.contacts)
         if self.required_wrench_set is not None:
             for k, r in enumerate(self.required_wrench_set):
-                if len(r) != dim:
-                    raise _FieldError(f"required_wrench_set[{k}]", f"has {len(r)} components, expected {dim}")
+                if len(r) != wrench_dim:
+                    raise _FieldError(f"required_wrench_set[{k}]", f"has {len(r)} components, expected {wrench_dim}")
         return self
+
+
+def _check_support_polygon(where: str, contacts) -> None:
+    """Spatial contacts: three or more points on z = 0 whose convex hull has an area."""
+    if len(contacts) < 3:
+        raise _FieldError(
+            f"{where}.contacts", f"a spatial base needs three or more contact points, got {len(contacts)}"
+        )
+    scale = max(1.0, max(abs(v) for c in contacts for v in c))
+    for k, c in enumerate(contacts):
+        if abs(c[2]) > 1e-9 * scale:
+            raise _FieldError(f"{where}.contacts[{k}]", f"contact points must lie on the ground z = 0, got z = {c[2]}")
+    xy = np.array(contacts, float)[:, :2]
+    spread = np.linalg.svd(xy - xy.mean(axis=0), compute_uv=False)
+    if spread[1] <= 1e-9 * scale:
+        raise _FieldError(f"{where}.contacts", "contact points are on one line: the support polygon has no area")
 
 
 class _FieldError(ValueError):
@@ -209,6 +269,7 @@ def _robot_from_spec(spec: RobotSpec) -> Robot:
                 exit_point=np.array(c.exit_point),
                 t_min=float(c.tension[0]),
                 t_max=float(c.tension[1]),
+                attachment=None if c.attachment is None else np.array(c.attachment),
             )
             for i, c in enumerate(b.cables)
         )
@@ -220,6 +281,7 @@ def _robot_from_spec(spec: RobotSpec) -> Robot:
                 contacts=np.array(b.contacts),
                 cables=cables,
                 fixed=b.fixed,
+                friction=None if b.friction is None else float(b.friction),
             )
         )
     required = None if spec.required_wrench_set is None else np.array(spec.required_wrench_set)
@@ -231,4 +293,7 @@ def _robot_from_spec(spec: RobotSpec) -> Robot:
         required_wrench_set=required,
         description=spec.description or "",
         source=spec.source or "",
+        end_effector_kind=spec.end_effector.kind,
+        characteristic_length=float(spec.characteristic_length),
+        metadata={} if spec.end_effector.inertia is None else {"inertia": list(spec.end_effector.inertia)},
     )

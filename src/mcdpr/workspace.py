@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import McdprError
-from .evaluation import EvaluationMethod, Status, classify, evaluate
+from .evaluation import REPORT_ORDER, EvaluationMethod, Status, classify, evaluate
 from .model import Robot
 
 
@@ -27,6 +27,8 @@ class WorkspaceMap:
     margin: np.ndarray
     cable_margin: np.ndarray
     status: np.ndarray
+    models_slip: bool = False
+    """Whether the robot models wheel slip (then ``slipping`` is one of the classes)."""
 
     @property
     def cell_area(self) -> float:
@@ -42,7 +44,8 @@ class WorkspaceMap:
                 "fraction": float(counts[s] / total),
                 "area_m2": float(counts[s] * self.cell_area),
             }
-            for s in reversed(Status)
+            for s in REPORT_ORDER
+            if s != Status.SLIPPING or self.models_slip
         }
 
 

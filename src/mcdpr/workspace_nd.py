@@ -1,0 +1,198 @@
+"""Workspace maps of robots of any kind: 3-D maps (a class per voxel), slices, fixed orientations.
+
+The classes come from the exact batch kernel `mcdpr.kernel_nd.feasibility_status` (feasible,
+slipping, tipping, infeasible; `mcdpr.evaluation_nd` gives their order of precedence). Maps hold
+classes only: margins of 3-D and 6-D wrench sets are computed per pose by `mcdpr.evaluate`
+(hyperplane shifting), too slow for maps, so the ``margin`` arrays of maps from this module are
+NaN (not computed).
+
+- Spatial robots: `compute_volume_map` classifies the voxel centres of a box at one platform
+  orientation ``(roll, pitch, yaw)``; `VolumeMap.slice_at` takes the horizontal slice nearest a
+  height, and `compute_slice` maps one height directly (a `WorkspaceMap` in ``x, y``).
+- Planar robots with a rigid body or with friction: `compute_planar_map` maps ``x, y`` at one
+  rotation θ (planar body), a `WorkspaceMap` like the planar engine's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import McdprError
+from .evaluation import REPORT_ORDER, Status
+from .kernel_nd import feasibility_status, pack_robot_nd
+from .model import Robot
+from .workspace import WorkspaceMap
+
+
+def _centres(lo: float, hi: float, n: int) -> np.ndarray:
+    return lo + (np.arange(n) + 0.5) * (hi - lo) / n
+
+
+def _check_range(name, value):
+    lo, hi = value
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+        raise McdprError(f"{name} must be two finite numbers, lower before upper, got {lo} {hi}")
+
+
+def _orientation(robot: Robot, orientation) -> np.ndarray:
+    extra = robot.pose_dim - robot.dim
+    values = np.zeros(extra) if orientation is None else np.asarray(orientation, float).ravel()
+    if len(values) != extra:
+        raise McdprError(f"{robot.name}: the orientation has {extra} angle(s), got {len(values)}")
+    return values
+
+
+def default_bounds_nd(robot: Robot) -> list[tuple[float, float]]:
+    """A box around the exit points: their horizontal extent and from the ground to the highest."""
+    exits = robot.exit_points
+    lo, hi = exits.min(axis=0), exits.max(axis=0)
+    pad = 0.05 * (hi - lo).max()
+    bounds = [(float(lo[i] - pad), float(hi[i] + pad)) for i in range(robot.dim - 1)]
+    bounds.append((0.0, float(hi[-1] + pad)))
+    return bounds
+
+
+@dataclass(frozen=True)
+class VolumeMap:
+    """Classes on a regular 3-D grid of platform positions at one orientation.
+
+    ``x, y, z`` are the voxel centres (m), ``extent`` the outer edges
+    ``(x_min, x_max, y_min, y_max, z_min, z_max)``, ``status`` (`Status` codes) has shape
+    (nz, ny, nx), ``orientation`` the fixed angles of the platform (rad; empty for a point mass).
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+    extent: tuple[float, ...]
+    orientation: np.ndarray
+    status: np.ndarray
+    models_slip: bool = False
+
+    @property
+    def cell_volume(self) -> float:
+        e = self.extent
+        return float((e[1] - e[0]) / len(self.x) * (e[3] - e[2]) / len(self.y) * (e[5] - e[4]) / len(self.z))
+
+    def summary(self) -> dict:
+        """Count, fraction and volume (m³) of each class."""
+        counts = np.bincount(self.status.ravel(), minlength=len(Status))
+        total = self.status.size
+        return {
+            s.label: {
+                "cells": int(counts[s]),
+                "fraction": float(counts[s] / total),
+                "volume_m3": float(counts[s] * self.cell_volume),
+            }
+            for s in REPORT_ORDER
+            if s != Status.SLIPPING or self.models_slip
+        }
+
+    def slice_at(self, z: float) -> WorkspaceMap:
+        """The horizontal slice of voxels nearest height ``z``, as a `WorkspaceMap` in ``x, y``."""
+        k = int(np.argmin(np.abs(self.z - z)))
+        status = self.status[k]
+        nan = np.full(status.shape, np.nan)
+        return WorkspaceMap(self.x, self.y, self.extent[:4], nan, nan.copy(), status, self.models_slip)
+
+
+def _classify_grid(robot, positions: np.ndarray, orientation: np.ndarray, packed) -> np.ndarray:
+    poses = np.hstack([positions, np.broadcast_to(orientation, (len(positions), len(orientation)))])
+    return feasibility_status(packed, poses, robot_for_lp=robot)
+
+
+def compute_volume_map(
+    robot: Robot,
+    *,
+    x_range: tuple[float, float] | None = None,
+    y_range: tuple[float, float] | None = None,
+    z_range: tuple[float, float] | None = None,
+    resolution: tuple[int, int, int] = (60, 40, 40),
+    orientation=None,
+    progress: Callable[[int, int], None] | None = None,
+) -> VolumeMap:
+    """Classify the voxel centres of ``x_range × y_range × z_range`` at a fixed orientation.
+
+    ``orientation`` is ``(roll, pitch, yaw)`` for a rigid body (default zeros), nothing for a
+    point mass. Evaluated one horizontal layer at a time (``progress(done, total)`` after each).
+    """
+    if robot.dim != 3:
+        raise McdprError(f"{robot.name}: 3-D maps are for spatial robots; use compute_workspace or compute_planar_map")
+    angles = _orientation(robot, orientation)
+    bounds = default_bounds_nd(robot)
+    ranges = [bounds[i] if r is None else tuple(r) for i, r in enumerate((x_range, y_range, z_range))]
+    for name, r in zip(("x range", "y range", "z range"), ranges, strict=True):
+        _check_range(name, r)
+    nx, ny, nz = (int(v) for v in resolution)
+    if min(nx, ny, nz) < 1:
+        raise McdprError(f"resolution must be at least 1 x 1 x 1 cells, got {nx} x {ny} x {nz}")
+    x, y, z = (_centres(*r, n) for r, n in zip(ranges, (nx, ny, nz), strict=True))
+    X, Y = np.meshgrid(x, y)
+    layer = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
+    packed = pack_robot_nd(robot)
+    status = np.empty((nz, ny, nx), dtype=np.int8)
+    for k, height in enumerate(z):
+        layer[:, 2] = height
+        status[k] = _classify_grid(robot, layer, angles, packed).reshape(ny, nx)
+        if progress is not None:
+            progress((k + 1) * nx * ny, nx * ny * nz)
+    extent = tuple(float(v) for r in ranges for v in r)
+    return VolumeMap(x, y, z, extent, angles, status, robot.has_friction)
+
+
+def compute_slice(
+    robot: Robot,
+    *,
+    z: float,
+    x_range: tuple[float, float] | None = None,
+    y_range: tuple[float, float] | None = None,
+    resolution: tuple[int, int] = (200, 150),
+    orientation=None,
+) -> WorkspaceMap:
+    """The classes of a horizontal slice of a spatial robot's workspace at height ``z``."""
+    nx, ny = resolution
+    vmap = compute_volume_map(
+        robot,
+        x_range=x_range,
+        y_range=y_range,
+        z_range=(z - 1e-6, z + 1e-6),
+        resolution=(nx, ny, 1),
+        orientation=orientation,
+    )
+    return vmap.slice_at(z)
+
+
+def compute_planar_map(
+    robot: Robot,
+    *,
+    x_range: tuple[float, float] | None = None,
+    y_range: tuple[float, float] | None = None,
+    resolution: tuple[int, int] = (400, 300),
+    orientation=None,
+    progress: Callable[[int, int], None] | None = None,
+) -> WorkspaceMap:
+    """Classes of a planar robot of any kind over ``x, y`` (a planar body at rotation θ)."""
+    if robot.dim != 2:
+        raise McdprError(f"{robot.name}: a planar map needs a planar robot; use compute_volume_map")
+    angles = _orientation(robot, orientation)
+    from .workspace import default_bounds
+
+    dx, dy = default_bounds(robot)
+    x_range = dx if x_range is None else tuple(x_range)
+    y_range = dy if y_range is None else tuple(y_range)
+    _check_range("x range", x_range)
+    _check_range("y range", y_range)
+    nx, ny = (int(v) for v in resolution)
+    if nx < 1 or ny < 1:
+        raise McdprError(f"resolution must be at least 1 x 1 cells, got {nx} x {ny}")
+    x, y = _centres(*x_range, nx), _centres(*y_range, ny)
+    X, Y = np.meshgrid(x, y)
+    status = _classify_grid(robot, np.column_stack([X.ravel(), Y.ravel()]), angles, pack_robot_nd(robot))
+    if progress is not None:
+        progress(nx * ny, nx * ny)
+    nan = np.full((ny, nx), np.nan)
+    extent = (*map(float, x_range), *map(float, y_range))
+    return WorkspaceMap(x, y, extent, nan, nan.copy(), status.reshape(ny, nx), robot.has_friction)
