@@ -132,6 +132,10 @@ def cmd_aws(args) -> int:
     from .wrench_set import compute_available_wrench_set, tension_spaces
 
     robot = _load(args.robot)
+    if not robot.is_planar_point:
+        from .cli_nd import aws_nd
+
+        return aws_nd(robot, args)
     for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.json, (".json",))):
         if path:
             check_output_path(path, suffixes)
@@ -189,20 +193,22 @@ def cmd_aws(args) -> int:
 def cmd_evaluate(args) -> int:
     from ._files import check_output_path, format_float, read_points_csv, write_text
     from .evaluation import evaluate
+    from .platform import pose_columns
 
     robot = _load(args.robot)
     check_output_path(args.output, (".csv",))
-    poses, _ = read_points_csv(args.poses, ("x", "y"))
+    columns = pose_columns(robot)  # x,y | x,y,z | x,y,theta | x,y,z,roll,pitch,yaw
+    poses, _ = read_points_csv(args.poses, columns)
     from .errors import PoseError
 
     try:
         ev = evaluate(robot, poses, method=args.method)
     except PoseError as error:
         raise PoseError(f"{args.poses}: {error}") from None
-    lines = ["x,y,margin,cable_margin,status"]
+    lines = [",".join(columns) + ",margin,cable_margin,status"]
     labels = ev.status_labels
-    for (x, y), m, c, s in zip(poses, ev.margin, ev.cable_margin, labels, strict=True):
-        lines.append(f"{format_float(x)},{format_float(y)},{format_float(m)},{format_float(c)},{s}")
+    for pose, m, c, s in zip(poses, ev.margin, ev.cable_margin, labels, strict=True):
+        lines.append(",".join(format_float(v) for v in pose) + f",{format_float(m)},{format_float(c)},{s}")
     write_text(args.output, "\n".join(lines) + "\n")
     counts = ev.counts()
     print(f"{len(poses)} poses: " + ", ".join(f"{v} {k}" for k, v in counts.items()) + f" -> {args.output}")
@@ -216,6 +222,16 @@ def cmd_workspace(args) -> int:
     from .workspace import compute_workspace
 
     robot = _load(args.robot)
+    if not robot.is_planar_point:
+        from .cli_nd import workspace_nd
+
+        return workspace_nd(robot, args, _progress_bar("workspace"))
+    if len(args.resolution) != 2 or args.z_range or args.orientation:
+        from .errors import McdprError
+
+        raise McdprError(
+            f"{args.robot}: a planar point-mass robot takes --resolution NX NY, no --z-range or --orientation"
+        )
     for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.save, (".npz",)), (args.json, (".json",))):
         if path:
             check_output_path(path, suffixes)
@@ -465,7 +481,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("aws", help="tension spaces, A_1 and A_2 and the capacity margin at one pose")
     p.add_argument("robot")
-    p.add_argument("--pose", nargs=2, type=_finite, required=True, metavar=("X", "Y"), help="end-effector position, m")
+    p.add_argument(
+        "--pose",
+        nargs="+",
+        type=_finite,
+        required=True,
+        metavar="COORD",
+        help="end-effector pose: x y (planar point), x y theta (planar body), x y z (spatial point) or "
+        "x y z roll pitch yaw (rigid body); m and rad",
+    )
     p.add_argument("--method", choices=("hsm", "hull"), default="hsm")
     p.add_argument("-o", "--output", help="figure (.png, .pdf or .svg)")
     p.add_argument("--json", help="vertices, facets and margins as JSON")
@@ -481,9 +505,17 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("workspace", help="wrench-feasible workspace map in three classes (Fig. 7b)")
     p.add_argument("robot")
     p.add_argument("-o", "--output", help="map picture (.png, .pdf or .svg)")
-    p.add_argument("--resolution", nargs=2, type=_positive_int, default=(500, 300), metavar=("NX", "NY"))
+    p.add_argument(
+        "--resolution", nargs="+", type=_positive_int, default=(500, 300), metavar="N",
+        help="cells: NX NY (planar), NX NY [NZ] (spatial; NZ defaults to 30)",
+    )
     p.add_argument("--x-range", nargs=2, type=_finite, metavar=("XMIN", "XMAX"))
     p.add_argument("--y-range", nargs=2, type=_finite, metavar=("YMIN", "YMAX"))
+    p.add_argument("--z-range", nargs=2, type=_finite, metavar=("ZMIN", "ZMAX"), help="spatial robots only")
+    p.add_argument(
+        "--orientation", nargs="+", type=_finite, metavar="ANGLE",
+        help="fixed platform orientation, rad: theta (planar body) or roll pitch yaw (rigid body)",
+    )
     p.add_argument("--method", choices=("minkowski", "hsm", "hull"), default="minkowski")
     p.add_argument("--save", help="raw map as .npz (x, y, status, margin, cable_margin)")
     p.add_argument("--json", help="summary as JSON")

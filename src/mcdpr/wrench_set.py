@@ -253,6 +253,11 @@ def compute_available_wrench_set(robot: Robot, pose, *, tipping: bool = True, me
     >>> a1.dimension, len(a1.normals), bool(np.all(a2.contains(a2.vertices)))
     (2, 8, True)
     """
+    if not robot.is_planar_point:
+        # Spatial robots, rigid-body end-effectors, wheel slip: the n-D routes.
+        from .wrench_set_nd import compute_wrench_set_nd
+
+        return compute_wrench_set_nd(robot, pose, tipping=tipping, method=method)
     p = _single_pose(robot, pose)
     if method == "hsm":
         return _hsm(robot, p, tipping)
