@@ -295,26 +295,11 @@ def test_a_sliver_thinner_than_the_tolerance_is_a_segment_for_hull_and_hsm():
         assert mcdpr.capacity_margin(ws, r.required_wrench_set) == pytest.approx(-1e-6, rel=1e-6)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="engine._minkowski_margin decides that A is 2-D when two edge normals differ by more "
-    "than 1e-12 rad, whatever the width of the sum; hull and hsm call a polygon thinner than the "
-    "tolerance a segment. On this sliver the engine's facet margin is -1e-15 N, theirs -1e-6 N "
-    "(minus the distance to the segment). engine.py is another session's file: deciding by the "
-    "width min_e h(e) + h(-e) <= tol there would make them agree.",
-)
 def test_the_engine_agrees_on_a_sliver():
     r = sliver_robot()
     assert mcdpr.evaluate(r, [0.0, 2.0]).margin[0] == pytest.approx(-1e-6, rel=1e-6)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="Found by tests/test_fuzz_cli.py: at |p| ~ 1e200 m the squared distance to an exit point "
-    "overflows, every cable direction becomes 0 and the engine reports margin 0 (feasible) while hsm "
-    "reports -inf; at 1e100 m both give -5.297 N. A fix needs a bound on the coordinates (a "
-    "PoseError) on the engine path of evaluate() (evaluation.py/engine.py, being edited by others).",
-)
 @pytest.mark.parametrize("method", ["minkowski", "hsm"])
 def test_a_pose_so_far_away_that_distances_overflow(method):
     r = mcdpr.load_robot(mcdpr.example_path("two_bases_four_cables"))

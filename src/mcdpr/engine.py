@@ -261,16 +261,19 @@ def _add_polygon_edges(polys, j, n, tol, edx, edy, enx, eny, eok, key, order, m)
 
 
 @numba.njit(inline="always", **_JIT)
-def _walk_margin(sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required):
+def _walk_margin(sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required, tol):
     """Walk the boundary of a Minkowski sum from ``(sx, sy)`` (the sum of the summands' lowest
     vertices) along all the summands' edges sorted by angle. At the start of each edge longer
     than the tolerance, the support value in its outward normal ``e`` is ``h(e) = e · (x, y)``,
     and the margin is ``min_e min_r (h(e) − e · r)``.
 
     Returns ``(margin, full, have_dir, e0x, e0y)``: ``full`` when two of those normals are not
-    parallel (the sum has an interior), else ``e0`` is the one normal (if any) for `_flat_margin`.
+    parallel and the sum is wider than ``tol`` (it has an interior), else ``e0`` is the normal
+    across the segment (if any) for `_flat_margin`.
     """
     _sort_by_key(key, order, spare, runs, m)
+    twice_area = 0.0
+    perimeter = 0.0
     best = math.inf
     have_dir = False
     full = False
@@ -291,16 +294,44 @@ def _walk_margin(sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, re
             h = ex * x + ey * y
             for r in range(required.shape[0]):
                 best = min(best, h - (ex * required[r, 0] + ey * required[r, 1]))
+        twice_area += x * edy[s] - y * edx[s]
+        perimeter += math.sqrt(edx[s] * edx[s] + edy[s] * edy[s])
         x += edx[s]
         y += edy[s]
+    if full and 0.5 * twice_area <= tol * perimeter:
+        # Possibly thinner than the tolerance (area <= width x perimeter / 2): measure the width
+        # across every edge normal over the walked vertices, as `mcdpr.polygon.clean_cycle` does.
+        thinnest = math.inf
+        for a in range(m):
+            if not eok[order[a]]:
+                continue
+            ex = enx[order[a]]
+            ey = eny[order[a]]
+            hi = -math.inf
+            lo = math.inf
+            x = sx
+            y = sy
+            for t in range(m):
+                v = ex * x + ey * y
+                hi = max(hi, v)
+                lo = min(lo, v)
+                x += edx[order[t]]
+                y += edy[order[t]]
+            if hi - lo < thinnest:
+                thinnest, wx, wy = hi - lo, ex, ey
+        if thinnest <= tol:
+            full, e0x, e0y = False, wx, wy
     return best, full, have_dir, e0x, e0y
 
 
 @numba.njit(inline="always", **_JIT)
-def _direct_margin(polys, nv, m, enx, eny, eok, required):
+def _direct_margin(polys, nv, m, enx, eny, eok, required, tol):
     """`_walk_margin` for few edges: the support value of the sum in each edge normal, directly
     as ``h(e) = Σ_j max_v e · v`` over the summands' vertices (no sort; quadratic, branch-free)."""
     p = nv.shape[0]
+    thinnest = math.inf
+    wx = 0.0
+    wy = 0.0
     best = math.inf
     have_dir = False
     full = False
@@ -316,13 +347,23 @@ def _direct_margin(polys, nv, m, enx, eny, eok, required):
             elif not full and abs(ex * e0y - ey * e0x) > 1e-12:
                 full = True
             h = 0.0
+            width = 0.0
             for j in range(p):
                 hj = -math.inf
+                lj = math.inf
                 for i in range(nv[j]):
-                    hj = max(hj, ex * polys[j, i, 0] + ey * polys[j, i, 1])
+                    v = ex * polys[j, i, 0] + ey * polys[j, i, 1]
+                    hj = max(hj, v)
+                    lj = min(lj, v)
                 h += hj
+                width += hj - lj
+            if width < thinnest:
+                thinnest, wx, wy = width, ex, ey
             for r in range(required.shape[0]):
                 best = min(best, h - (ex * required[r, 0] + ey * required[r, 1]))
+    if full and thinnest <= tol:
+        # Thinner than the tolerance: a segment, like `mcdpr.polygon.clean_cycle` says.
+        full, e0x, e0y = False, wx, wy
     return best, full, have_dir, e0x, e0y
 
 
@@ -384,7 +425,7 @@ def _margins_chunk(
             for s in range(cable_start[j], cable_start[j + 1]):
                 dx = exits[s, 0] - px
                 dy = exits[s, 1] - py
-                length = math.sqrt(dx * dx + dy * dy)
+                length = math.hypot(dx, dy)  # no overflow for poses far away
                 if length <= exit_tol:
                     ok = False
                     length = 1.0
@@ -436,10 +477,10 @@ def _margins_chunk(
         if direct:
             for j in range(p):
                 _zonotope_polygon(j, count[j], corner, gx, gy, polys, nv)
-            value, full, have_dir, e0x, e0y = _direct_margin(polys, nv, m, enx, eny, eok, required)
+            value, full, have_dir, e0x, e0y = _direct_margin(polys, nv, m, enx, eny, eok, required, tol)
         else:
             value, full, have_dir, e0x, e0y = _walk_margin(
-                sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required
+                sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required, tol
             )
         if not full:
             for j in range(p):
@@ -488,10 +529,10 @@ def _margins_chunk(
             margin[q] = -math.inf
             continue
         if direct:
-            value, full, have_dir, e0x, e0y = _direct_margin(polys, nv, m, enx, eny, eok, required)
+            value, full, have_dir, e0x, e0y = _direct_margin(polys, nv, m, enx, eny, eok, required, tol)
         else:
             value, full, have_dir, e0x, e0y = _walk_margin(
-                sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required
+                sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required, tol
             )
         if not full:
             value = _flat_margin(polys, nv, required, tol, have_dir, e0x, e0y)

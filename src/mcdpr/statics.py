@@ -65,11 +65,22 @@ def _maybe_squeeze(array: np.ndarray, single: bool) -> np.ndarray:
     return array[0] if single else array
 
 
+def norm(d: np.ndarray) -> np.ndarray:
+    """Euclidean norm over the last axis, without overflow for huge coordinates (up to ~1e300)."""
+    scale = np.max(np.abs(d), axis=-1)
+    safe = np.where(scale > 0, scale, 1.0)
+    return scale * np.sqrt(np.sum((d / safe[..., None]) ** 2, axis=-1))
+
+
+def unit(d: np.ndarray) -> np.ndarray:
+    """``d / ‖d‖`` over the last axis (`norm`: no overflow)."""
+    return d / norm(d)[..., None]
+
+
 def unit_vectors(robot: Robot, poses) -> np.ndarray:
     """Unit vectors ``u_s`` from P to each exit point, shape ``(N, q, 2)``."""
     P, single = as_poses(robot, poses)
-    d = robot.exit_points[None, :, :] - P[:, None, :]
-    u = d / np.linalg.norm(d, axis=-1, keepdims=True)
+    u = unit(robot.exit_points[None, :, :] - P[:, None, :])
     return _maybe_squeeze(u, single)
 
 
@@ -191,7 +202,7 @@ def tipping_constraints(robot: Robot, poses) -> TippingConstraints:
             continue
         for k, (c, sign, side) in enumerate(((base.left_contact, -1.0, "left"), (base.right_contact, 1.0, "right"))):
             r = P - c
-            length = np.linalg.norm(r, axis=1)
+            length = norm(r)
             scale = np.where(length > 0, 1.0 / np.where(length > 0, length, 1.0), 0.0)
             n = sign * (r @ E.T) * scale[:, None]
             # On the contact itself the constraint does not depend on f: keep its sign only.
