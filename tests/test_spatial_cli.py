@@ -14,6 +14,7 @@ import yaml
 import mcdpr
 from mcdpr.cli import main
 from mcdpr.kernel_nd import feasibility_status
+from random_robots_nd import random_robot_nd
 
 SPATIAL = ["fastkit_like", "four_bases_eight_cables", "fixed_cdpr_eight_cables"]
 
@@ -162,3 +163,12 @@ def test_bad_spatial_files_name_the_field(tmp_path, change, field):
     with pytest.raises(mcdpr.RobotFileError) as info:
         mcdpr.load_robot(path)
     assert info.value.field == field and str(path) in str(info.value)
+
+
+def test_compute_workspace_of_a_planar_body_uses_the_exact_kernel():
+    robot = random_robot_nd(np.random.default_rng(20), "planar_body")
+    wmap = mcdpr.compute_workspace(robot, resolution=(9, 7))
+    X, Y = np.meshgrid(wmap.x, wmap.y)
+    poses = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
+    np.testing.assert_array_equal(wmap.status.ravel(), feasibility_status(robot, poses))
+    assert np.isnan(wmap.margin).all()

@@ -74,6 +74,12 @@ def compute_workspace(
     The grid is evaluated in chunks of rows (bounded memory; ``progress(done, total)`` is called
     after each), with the same engine as `evaluate`.
     """
+    if not robot.is_planar_point:
+        # Planar bodies and planar robots with friction: classes by the exact n-D kernel (no
+        # margins); spatial robots have 3-D maps (`mcdpr.workspace_nd.compute_volume_map`).
+        from .workspace_nd import compute_planar_map
+
+        return compute_planar_map(robot, x_range=x_range, y_range=y_range, resolution=resolution, progress=progress)
     default_x, default_y = default_bounds(robot)
     x_range = default_x if x_range is None else x_range
     y_range = default_y if y_range is None else y_range
