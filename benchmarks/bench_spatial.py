@@ -1,8 +1,9 @@
 """Speed of the n-D routes on the FASTKIT-like robot (two bases, eight cables, 6-DoF platform).
 
-Side by side: the exact status kernel (`mcdpr.kernel_nd.feasibility_status`), a per-pose LP
-(scipy HiGHS, the same decision), and the per-pose polytope routes that also give the capacity
-margin (hyperplane shifting and convex hull, `mcdpr.evaluate(..., method=...)`).
+Side by side: the exact status kernel (`mcdpr.kernel_nd.feasibility_status`), the compiled exact
+margins (`mcdpr.kernel_nd.margins_nd`, the default of `mcdpr.evaluate` for these robots), a
+per-pose LP (scipy HiGHS, the same decision), and the per-pose polytope routes (hyperplane
+shifting and convex hull, `mcdpr.evaluate(..., method=...)`).
 
     .venv/bin/python benchmarks/bench_spatial.py [--poses 200000]
 
@@ -19,7 +20,7 @@ import time
 import numpy as np
 
 import mcdpr
-from mcdpr.kernel_nd import feasibility_status, pack_robot_nd
+from mcdpr.kernel_nd import feasibility_status, margins_nd, pack_robot_nd
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 from lp_oracle_nd import lp_status_nd  # noqa: E402
@@ -48,10 +49,14 @@ def main(argv=None):
     rng = np.random.default_rng(0)
     packed = pack_robot_nd(robot)
     feasibility_status(packed, poses_for(robot, 100, rng), robot_for_lp=robot)  # compile
+    margins_nd(robot, poses_for(robot, 10, rng))
     rows = []
     P = poses_for(robot, args.poses, rng)
     r, t = rate(lambda: feasibility_status(packed, P, robot_for_lp=robot), len(P))
     rows.append(("status, exact kernel (numba, 2 threads)", len(P), t, r))
+    n_margin = 10_000
+    r, t = rate(lambda: margins_nd(robot, P[:n_margin]), n_margin)
+    rows.append(("margins of A_2 and A_1 + status, compiled (numba, 2 threads)", n_margin, t, r))
     n_lp = 300
     Q = P[:n_lp]
     r, t = rate(lambda: [lp_status_nd(robot, p) for p in Q], n_lp)

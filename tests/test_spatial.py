@@ -241,3 +241,47 @@ def test_kernel_status_equals_lp_on_random_robots(kind):
             assert mcdpr.Status(codes[k]).label == lp_status_nd(robot, p)
             checked += 1
     assert checked > 100
+
+
+def test_compiled_margins_equal_hyperplane_shifting_on_bundled_examples(spatial_robot):
+    """`margins_nd` (triples of rows, null space of dimension 2) = hsm, inside and outside A."""
+    from mcdpr.kernel_nd import margins_nd
+
+    rng = np.random.default_rng(19)
+    poses = _example_poses(rng, spatial_robot, 5)
+    margin, cable_margin, tipping_margin = margins_nd(spatial_robot, poses)
+    ev = mcdpr.evaluate(spatial_robot, poses, method="hsm")
+    tol = 1e-7 * spatial_robot.force_scale
+    np.testing.assert_allclose(margin, ev.margin, atol=tol)
+    np.testing.assert_allclose(cable_margin, ev.cable_margin, atol=tol)
+    if ev.tipping_margin is not None:
+        np.testing.assert_allclose(tipping_margin, ev.tipping_margin, atol=tol)
+    assert (margin < 0).any() and (margin > 0).any()
+
+
+@pytest.mark.parametrize("kind", ["spatial_point", "planar_body", "planar_friction"])
+def test_compiled_margins_equal_hyperplane_shifting_on_random_robots(kind):
+    """Random robots: poses with a 2-D null space go through the compiled route, the others
+    through the fallback; both must equal hsm (degenerate and empty sets included)."""
+    from mcdpr.kernel_nd import margins_nd
+
+    rng = np.random.default_rng(21)
+    compiled = 0
+    for k in range(20):
+        robot = random_robot_nd(rng, kind)
+        while k < 6 and robot.num_cables - robot.wrench_dim != 2:  # the first six: compiled route
+            robot = random_robot_nd(rng, kind)
+        poses = random_poses_nd(rng, robot, 4)
+        got = margins_nd(robot, poses)
+        ev = mcdpr.evaluate(robot, poses, method="hsm")
+        tol = 1e-7 * robot.force_scale
+        for ours, theirs in zip(got, (ev.margin, ev.cable_margin, ev.tipping_margin), strict=True):
+            if theirs is None:
+                assert ours is None
+                continue
+            finite = np.isfinite(theirs)
+            np.testing.assert_array_equal(np.isfinite(ours), finite)
+            np.testing.assert_array_equal(ours[~finite], theirs[~finite])
+            np.testing.assert_allclose(ours[finite], theirs[finite], atol=tol)
+        compiled += int(robot.num_cables - robot.wrench_dim == 2)
+    assert compiled >= 6

@@ -40,25 +40,30 @@ def classify_nd(margin, cable_margin, tipping_margin=None) -> np.ndarray:
     return status
 
 
-def evaluate_nd(robot: Robot, poses, *, method: MethodND = "hsm") -> Evaluation:
-    """Margins and classes of a robot of any kind at each pose, one polytope per pose.
+def evaluate_nd(robot: Robot, poses, *, method: MethodND = "minkowski") -> Evaluation:
+    """Margins and classes of a robot of any kind at each pose.
 
     Parameters
     ----------
     poses : array_like, shape (N, pose_dim) or (pose_dim,)
         See `mcdpr.platform` for the pose conventions.
     method : {"minkowski", "hsm", "hull"}
-        Hyperplane shifting or convex hull; both give the same numbers. ``"minkowski"`` (the
-        default of `mcdpr.evaluate`, the planar batch engine) means ``"hsm"`` here; the fast
-        n-D route, for classes only, is `mcdpr.kernel_nd.feasibility_status`.
+        ``"minkowski"`` (the default of `mcdpr.evaluate`): the compiled batch route
+        `mcdpr.kernel_nd.margins_nd` (exact; poses it does not cover go to hyperplane shifting).
+        ``"hsm"``, ``"hull"``: hyperplane shifting or convex hull, one polytope per pose. All three
+        give the same numbers.
 
     Returns
     -------
     Evaluation
         With ``tipping_margin`` set for robots that model friction.
     """
-    method = "hsm" if method == "minkowski" else method
     P, _ = as_pose_array(robot, poses)
+    if method == "minkowski":
+        from .kernel_nd import margins_nd
+
+        margin, cable_margin, tipping_margin = margins_nd(robot, P)
+        return Evaluation(P, margin, cable_margin, classify_nd(margin, cable_margin, tipping_margin), tipping_margin)
     R = robot.required_wrench_set
     margin = np.empty(len(P))
     cable_margin = np.empty(len(P))

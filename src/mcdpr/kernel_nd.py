@@ -574,4 +574,380 @@ def _status_by_lp(robot: Robot, poses: np.ndarray) -> np.ndarray:
     return out
 
 
-__all__ = ["EXIT_POINT_TOLERANCE", "PackedRobotND", "feasibility_status", "pack_robot_nd"]
+# --- exact capacity margins when the null space of W is two-dimensional ------------------------
+#
+# With k = q − n = 2 every facet of A = W(T) has a normal e with y = Wᵀ e in the cone of at most
+# three rows g_a, g_b, g_c of T = {t : G t ≤ h} (the rows active on the face T_e of T whose image
+# is the facet; an extreme ray of cone(rows) ∩ ker(W)^⊥, a subspace of codimension 2, lies in a
+# face of the cone spanned by at most three rows). So the candidates are the triples of rows: the
+# coefficients α solve Nᵀ (α_a g_a + α_b g_b + α_c g_c) = 0 (N: null basis of W), one direction
+# (the cross product of the two rows of Nᵀ [g_a g_b g_c]), kept when α ≥ 0 up to sign; then
+# e = (W Wᵀ)⁻¹ W y. Each candidate is shifted to its support value (a sum over the bases of the
+# maxima over each tension space's vertices) and kept when its face has dimension n − 1, exactly
+# as in hyperplane shifting. C(m, 3) candidates for m rows, a few thousand: fast enough to run per
+# pose. Other null-space dimensions (or a rank-deficient W) return NaN, and `margins_nd` falls
+# back to `mcdpr.wrench_set_nd`.
+
+
+@numba.njit(cache=True)
+def _rank(vectors, count, tol, basis, w):
+    """Rank of vectors[:count] (rows) by Gram-Schmidt with an absolute tolerance (work arrays
+    ``basis`` (n, n) and ``w`` (n,))."""
+    n = vectors.shape[1]
+    rank = 0
+    for i in range(count):
+        for c in range(n):
+            w[c] = vectors[i, c]
+        for b in range(rank):
+            dot = 0.0
+            for c in range(n):
+                dot += w[c] * basis[b, c]
+            for c in range(n):
+                w[c] -= dot * basis[b, c]
+        norm = 0.0
+        for c in range(n):
+            norm += w[c] * w[c]
+        norm = np.sqrt(norm)
+        if norm > tol:
+            for c in range(n):
+                basis[rank, c] = w[c] / norm
+            rank += 1
+            if rank == n:
+                break
+    return rank
+
+
+@numba.njit(cache=True)
+def _solve_small(M, rhs, x, k):
+    """Solve M x = rhs (k × k) in place by Gaussian elimination with partial pivoting; False when
+    a pivot is below 1e-12 of the largest entry (singular for our purpose)."""
+    big = 0.0
+    for r in range(k):
+        for c in range(k):
+            big = max(big, abs(M[r, c]))
+    if big == 0.0:
+        return False
+    for col in range(k):
+        piv = col
+        for r in range(col + 1, k):
+            if abs(M[r, col]) > abs(M[piv, col]):
+                piv = r
+        if abs(M[piv, col]) <= 1e-12 * big:
+            return False
+        if piv != col:
+            for c in range(k):
+                M[col, c], M[piv, c] = M[piv, c], M[col, c]
+            rhs[col], rhs[piv] = rhs[piv], rhs[col]
+        for r in range(col + 1, k):
+            f = M[r, col] / M[col, col]
+            for c in range(col, k):
+                M[r, c] -= f * M[col, c]
+            rhs[r] -= f * rhs[col]
+    for r in range(k - 1, -1, -1):
+        acc = rhs[r]
+        for c in range(r + 1, k):
+            acc -= M[r, c] * x[c]
+        x[r] = acc / M[r, r]
+    return True
+
+
+@numba.njit(cache=True)
+def _base_vertices(G, h, rows, cols, tol):
+    """Vertices (in the base's tension coordinates) of {t_j : G[rows][:, cols] t_j ≤ h[rows]}."""
+    m = rows.shape[0]
+    k = cols.shape[0]
+    out = np.empty((0, k))
+    if m < k:
+        return out
+    capacity = 64
+    found = np.empty((capacity, k))
+    nfound = 0
+    idx = np.arange(k)
+    M = np.empty((k, k))
+    rhs = np.empty(k)
+    x = np.empty(k)
+    while True:
+        for r in range(k):
+            for c in range(k):
+                M[r, c] = G[rows[idx[r]], cols[c]]
+            rhs[r] = h[rows[idx[r]]]
+        if _solve_small(M, rhs, x, k):
+            ok = True
+            for i in range(m):
+                acc = 0.0
+                scale = 0.0
+                for c in range(k):
+                    acc += G[rows[i], cols[c]] * x[c]
+                    scale = max(scale, abs(G[rows[i], cols[c]]))
+                if acc > h[rows[i]] + tol * max(scale, 1e-300):
+                    ok = False
+                    break
+            if ok:
+                new = True
+                for v in range(nfound):
+                    diff = 0.0
+                    for c in range(k):
+                        diff = max(diff, abs(found[v, c] - x[c]))
+                    if diff <= tol:
+                        new = False
+                        break
+                if new:
+                    if nfound == capacity:
+                        grown = np.empty((2 * capacity, k))
+                        grown[:capacity] = found
+                        found = grown
+                        capacity *= 2
+                    found[nfound] = x
+                    nfound += 1
+        i = k - 1
+        while i >= 0 and idx[i] == m - k + i:
+            i -= 1
+        if i < 0:
+            break
+        idx[i] += 1
+        for j in range(i + 1, k):
+            idx[j] = idx[j - 1] + 1
+    return found[:nfound].copy()
+
+
+@numba.njit(cache=True)
+def _margin_k2(Ws, G, h, row_owner, cable_base, num_bases, required_scaled, tol):
+    """Capacity margin of R on A = Ws(T) for a null space of dimension 2; NaN if not applicable."""
+    n, q = Ws.shape
+    m = G.shape[0]
+    U, s, Vt = np.linalg.svd(Ws)
+    if s[n - 1] <= 1e-10 * s[0] or q - n != 2:
+        return np.nan
+    N = np.ascontiguousarray(Vt[n:, :].T)  # (q, 2)
+    # Tension-space vertices of each base (in global cable order, zero elsewhere).
+    verts = []
+    vstart = np.zeros(num_bases + 1, dtype=np.int64)
+    total = 0
+    for j in range(num_bases):
+        cols = np.flatnonzero(cable_base == j)
+        rows = np.flatnonzero(row_owner == j)
+        V = _base_vertices(G, h, rows, cols, tol)
+        if V.shape[0] == 0:
+            return -np.inf
+        full = np.zeros((V.shape[0], q))
+        for v in range(V.shape[0]):
+            for c in range(cols.shape[0]):
+                full[v, cols[c]] = V[v, c]
+        verts.append(full)
+        total += V.shape[0]
+        vstart[j + 1] = total
+    allv = np.empty((total, q))
+    for j in range(num_bases):
+        allv[vstart[j] : vstart[j + 1]] = verts[j]
+    vert_base = np.empty(total, dtype=np.int64)
+    for j in range(num_bases):
+        vert_base[vstart[j] : vstart[j + 1]] = j
+    P = N.T @ G.T  # (2, m)
+    WWt = Ws @ Ws.T
+    Q = np.linalg.solve(WWt, Ws)  # (n, q): e = Q y
+    images = allv @ Ws.T  # (total, n)
+    best = np.inf
+    stored = np.empty((m * m, n))
+    nstored = 0
+    values = np.empty(total)
+    diffs = np.empty((total, n))
+    basis = np.empty((n, n))
+    work = np.empty(n)
+    y = np.empty(q)
+    e = np.empty(n)
+    for a in range(m):
+        for b in range(a + 1, m):
+            for c in range(b + 1, m):
+                # α = cross product of the two rows of Nᵀ [g_a g_b g_c].
+                al0 = P[0, b] * P[1, c] - P[0, c] * P[1, b]
+                al1 = P[0, c] * P[1, a] - P[0, a] * P[1, c]
+                al2 = P[0, a] * P[1, b] - P[0, b] * P[1, a]
+                size = max(abs(al0), abs(al1), abs(al2))
+                if size <= 1e-12:
+                    continue
+                if min(al0, al1, al2) < -1e-12 * size:
+                    if max(al0, al1, al2) > 1e-12 * size:
+                        continue
+                    al0, al1, al2 = -al0, -al1, -al2
+                for s_ in range(q):
+                    y[s_] = al0 * G[a, s_] + al1 * G[b, s_] + al2 * G[c, s_]
+                norm = 0.0
+                for i in range(n):
+                    acc = 0.0
+                    for s_ in range(q):
+                        acc += Q[i, s_] * y[s_]
+                    e[i] = acc
+                    norm += acc * acc
+                norm = np.sqrt(norm)
+                if norm <= 1e-300:
+                    continue
+                for i in range(n):
+                    e[i] /= norm
+                duplicate = False
+                for f in range(nstored):
+                    dot = 0.0
+                    for i in range(n):
+                        dot += stored[f, i] * e[i]
+                    if dot > 1.0 - 1e-9:
+                        duplicate = True
+                        break
+                if duplicate:
+                    continue
+                # Support value and face: per base, the vertices that maximise e · W_j v.
+                d = 0.0
+                count = 0
+                for j in range(num_bases):
+                    top = -np.inf
+                    for v in range(vstart[j], vstart[j + 1]):
+                        val = 0.0
+                        for i in range(n):
+                            val += e[i] * images[v, i]
+                        values[v] = val
+                        top = max(top, val)
+                    d += top
+                    first = -1
+                    for v in range(vstart[j], vstart[j + 1]):
+                        if values[v] >= top - tol:
+                            if first < 0:
+                                first = v
+                            else:
+                                for i in range(n):
+                                    diffs[count, i] = images[v, i] - images[first, i]
+                                count += 1
+                if count < n - 1 or _rank(diffs, count, 10 * tol, basis, work) != n - 1:
+                    continue
+                if nstored == stored.shape[0]:
+                    grown = np.empty((2 * nstored, n))
+                    grown[:nstored] = stored
+                    stored = grown
+                stored[nstored] = e
+                nstored += 1
+                for r in range(required_scaled.shape[0]):
+                    slack = d
+                    for i in range(n):
+                        slack -= e[i] * required_scaled[r, i]
+                    best = min(best, slack)
+    if nstored == 0:
+        return np.nan
+    return best
+
+
+@numba.njit(parallel=True, cache=True)
+def _margins_kernel(
+    poses,
+    kind,
+    dim,
+    n,
+    exits,
+    attach,
+    t_min,
+    t_max,
+    cable_base,
+    num_bases,
+    row_type,
+    row_base,
+    row_slip,
+    row_vec,
+    row_point,
+    row_offset,
+    required,
+    scale,
+    tol,
+    has_friction,
+):
+    N = poses.shape[0]
+    q = exits.shape[0]
+    K = row_type.shape[0]
+    modes = 3 if has_friction else 2
+    out = np.full((N, modes), np.nan)
+    req = required * scale
+    for p in numba.prange(N):
+        W = np.zeros((n, q))
+        if not _wrench_matrix(kind, dim, poses[p], exits, attach, W):
+            continue
+        Ws = W * scale.reshape(n, 1)
+        C = np.zeros((K, n))
+        _rows(dim, n, poses[p], row_type, row_vec, row_point, C)
+        for mode in range(modes):  # 0: A_2 (all rows), 1: A_1 (limits), 2: tipping only
+            count = 2 * q
+            for r in range(K):
+                if mode == 0 or (mode == 2 and not row_slip[r]):
+                    count += 1
+            G = np.zeros((count, q))
+            h = np.empty(count)
+            owner = np.empty(count, dtype=np.int64)
+            for s_ in range(q):
+                G[s_, s_] = 1.0
+                h[s_] = t_max[s_]
+                G[q + s_, s_] = -1.0
+                h[q + s_] = -t_min[s_]
+                owner[s_] = cable_base[s_]
+                owner[q + s_] = cable_base[s_]
+            row = 2 * q
+            for r in range(K):
+                if mode == 0 or (mode == 2 and not row_slip[r]):
+                    for s_ in range(q):
+                        if cable_base[s_] == row_base[r]:
+                            acc = 0.0
+                            for i in range(n):
+                                acc += C[r, i] * W[i, s_]
+                            G[row, s_] = acc
+                    h[row] = row_offset[r]
+                    owner[row] = row_base[r]
+                    row += 1
+            out[p, mode] = _margin_k2(Ws, G, h, owner, cable_base, num_bases, req, tol)
+    return out
+
+
+def margins_nd(robot: Robot, poses) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Exact capacity margins ``(margin, cable_margin, tipping_margin)`` of many poses.
+
+    Compiled for the common case of a two-dimensional null space of W (8 cables and a 6-DoF
+    platform, 5 cables and a 3-D wrench, …); any other pose is computed by hyperplane shifting
+    (`mcdpr.wrench_set_nd`). Same numbers as `mcdpr.evaluate(..., method="hsm")`, in N in the metric
+    ``‖(f, m / L)‖``; ``tipping_margin`` is None for robots without friction.
+    """
+    from .margin import capacity_margin
+    from .platform import cable_directions, wrench_scale
+    from .wrench_set_nd import compute_wrench_set_nd
+
+    P, _ = as_pose_array(robot, poses)
+    packed = pack_robot_nd(robot)
+    scale = wrench_scale(robot)
+    out = _margins_kernel(
+        np.ascontiguousarray(P),
+        packed.kind,
+        packed.dim,
+        packed.n,
+        packed.exits,
+        packed.attach,
+        packed.t_min,
+        packed.t_max,
+        packed.cable_base,
+        len(robot.bases),
+        packed.row_type,
+        packed.row_base,
+        packed.row_slip,
+        packed.row_vec,
+        packed.row_point,
+        packed.row_offset,
+        packed.required,
+        scale,
+        packed.tolerance,
+        packed.has_friction,
+    )
+    todo = np.flatnonzero(np.isnan(out).any(axis=1))
+    if len(todo):
+        cable_directions(robot, P[todo])  # raises the PoseError for an attachment on an exit point
+    R = robot.required_wrench_set
+    for i in todo:
+        sets = [(True, True), (False, False), (True, False)][: out.shape[1]]
+        for mode, (tipping, friction) in enumerate(sets):
+            if np.isnan(out[i, mode]):
+                ws = compute_wrench_set_nd(robot, P[i], tipping=tipping, friction=friction)
+                out[i, mode] = capacity_margin(ws, R)
+    tipping_margin = out[:, 2].copy() if out.shape[1] == 3 else None
+    return out[:, 0].copy(), out[:, 1].copy(), tipping_margin
+
+
+__all__ = ["EXIT_POINT_TOLERANCE", "PackedRobotND", "feasibility_status", "margins_nd", "pack_robot_nd"]
