@@ -285,3 +285,21 @@ def test_compiled_margins_equal_hyperplane_shifting_on_random_robots(kind):
             np.testing.assert_allclose(ours[finite], theirs[finite], atol=tol)
         compiled += int(robot.num_cables - robot.wrench_dim == 2)
     assert compiled >= 6
+
+
+def test_compiled_margins_with_fixed_tensions():
+    """Cables with t_min = t_max make T lower-dimensional; the compiled margins still equal hsm."""
+    from dataclasses import replace
+
+    from mcdpr.kernel_nd import margins_nd
+
+    robot = mcdpr.load_robot(mcdpr.example_path("fastkit_like"))
+    cables = list(robot.bases[0].cables)
+    cables[0] = replace(cables[0], t_min=40.0, t_max=40.0)
+    cables[2] = replace(cables[2], t_min=5.0, t_max=5.0)
+    robot = replace(robot, bases=(replace(robot.bases[0], cables=tuple(cables)), robot.bases[1]))
+    poses = _example_poses(np.random.default_rng(22), robot, 4)
+    margin, cable_margin, _ = margins_nd(robot, poses)
+    ev = mcdpr.evaluate(robot, poses, method="hsm")
+    np.testing.assert_allclose(margin, ev.margin, atol=1e-7 * robot.force_scale)
+    np.testing.assert_allclose(cable_margin, ev.cable_margin, atol=1e-7 * robot.force_scale)

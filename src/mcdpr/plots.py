@@ -216,7 +216,8 @@ def plot_workspace(wmap, *, ax=None, robot: Robot | None = None, legend=True):
         ax.set_xlim(wmap.extent[0], wmap.extent[1])
         ax.set_ylim(min(wmap.extent[2], -0.05), wmap.extent[3])
     if legend:
-        shown = [s for s in reversed(Status) if s != Status.SLIPPING or getattr(wmap, "models_slip", False)]
+        order = (Status.FEASIBLE, Status.SLIPPING, Status.TIPPING, Status.INFEASIBLE)
+        shown = [s for s in order if s != Status.SLIPPING or getattr(wmap, "models_slip", False)]
         handles = [Patch(color=STATUS_COLOURS[s], label=STATUS_TEXT[s]) for s in shown]
         artists.append(
             ax.legend(
