@@ -67,7 +67,7 @@ def aws_nd(robot, args) -> int:
         constrained = sum(1 for label in ws.labels if label != "cables")
         print(
             f"  {name}: dimension {ws.dimension}, {len(ws.vertices)} vertices, {len(ws.normals)} facets "
-            f"({constrained} bounded by a base constraint), capacity margin {margins[key]:.6g} N"
+            f"({constrained} depend on a base constraint), capacity margin {margins[key]:.6g} N"
         )
     print(f"  status: {STATUS_LABELS[status]}")
     if args.json:

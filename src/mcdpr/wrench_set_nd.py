@@ -115,7 +115,9 @@ def _wrench_vertices(b: _Bases) -> list[np.ndarray]:
 
 
 def _labels(b: _Bases, normals_scaled: np.ndarray, tol: float) -> tuple[str, ...]:
-    """Name each facet by the base constraints active on all of its tension-space preimage."""
+    """Name each facet by the base constraints active on all of its tension-space preimage (the
+    face of each ``T_j`` that maximises the facet normal): the constraints the facet depends on,
+    "cables" when it depends on tension limits only."""
     out = []
     for e in normals_scaled:
         names = []
