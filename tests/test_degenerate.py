@@ -202,10 +202,11 @@ def test_a_pose_exactly_on_a_contact_point(contact):
     constraint reads ``0 <= G`` (the weight's own moment) and no facet comes from it."""
     r = two_bases()
     p = r.bases[0].contacts[contact]
-    ev = check(r, [p, p + [1e-13, 0.0]])
+    # Down to subnormal distances (found by tests/test_fuzz_cli.py: 1e-308 m overflowed 1 / ‖p − c‖).
+    ev = check(r, [p, p + [1e-13, 0.0], p + [1e-308, 0.0], p + [0.0, 5e-324]])
     tc = mcdpr.tipping_constraints(r, p)
     assert np.all(np.isfinite(tc.normals)) and np.all(np.isfinite(tc.offsets))
-    np.testing.assert_allclose(ev.margin[0], ev.margin[1], atol=1e-7 * r.force_scale)
+    np.testing.assert_allclose(ev.margin[0], ev.margin[1:], atol=1e-7 * r.force_scale)
 
 
 def test_a_pose_below_the_ground():

@@ -35,7 +35,7 @@ import numba
 import numpy as np
 
 from .model import Robot
-from .statics import EXIT_POINT_TOLERANCE, weight_moments
+from .statics import CONTACT_TOLERANCE, EXIT_POINT_TOLERANCE, weight_moments
 from .wrench_set import RELATIVE_TOLERANCE
 
 
@@ -198,6 +198,17 @@ def _flat_margin(polys, nv, required, tol, have_dir, e0x, e0y):
         excess = max(0.0, lo - along, along - hi)
         worst = max(worst, math.sqrt(normal * normal + excess * excess))
     return 0.0 if worst <= tol else -worst
+
+
+@numba.njit(inline="always", **_JIT)
+def _tipping_normal(px, py, cx, cy, sign):
+    """``a`` of the tipping half-plane ``a · f_j ≤ ±G`` about contact ``c``: ``sign E (p − c)``
+    (sign +1 for the right contact, -1 for the left), zero on the contact (`CONTACT_TOLERANCE`)."""
+    rx = px - cx
+    ry = py - cy
+    if math.hypot(rx, ry) <= CONTACT_TOLERANCE:  # a compile-time constant for numba
+        return 0.0, 0.0
+    return -sign * ry, sign * rx
 
 
 @numba.njit(inline="always", **_JIT)
@@ -497,8 +508,7 @@ def _margins_chunk(
                 sign = 1.0 if side == 0 else -1.0
                 cx = right[j, 0] if side == 0 else left[j, 0]
                 cy = right[j, 1] if side == 0 else left[j, 1]
-                ax = -sign * (py - cy)
-                ay = sign * (px - cx)
+                ax, ay = _tipping_normal(px, py, cx, cy, sign)
                 h = ax * corner[j, 0] + ay * corner[j, 1]
                 for i in range(count[j]):
                     h += max(0.0, ax * gx[j, i] + ay * gy[j, i])
@@ -516,8 +526,10 @@ def _margins_chunk(
             _zonotope_polygon(j, count[j], corner, gx, gy, polys, nv)
             n = nv[j]
             if mobile[j]:
-                n = _clip(polys, j, n, -(py - right[j, 1]), px - right[j, 0], G[j, 1], scratch)
-                n = _clip(polys, j, n, py - left[j, 1], -(px - left[j, 0]), -G[j, 0], scratch)
+                ax, ay = _tipping_normal(px, py, right[j, 0], right[j, 1], 1.0)
+                n = _clip(polys, j, n, ax, ay, G[j, 1], scratch)
+                ax, ay = _tipping_normal(px, py, left[j, 0], left[j, 1], -1.0)
+                n = _clip(polys, j, n, ax, ay, -G[j, 0], scratch)
                 nv[j] = n
             if n == 0:
                 empty = True

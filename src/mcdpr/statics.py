@@ -24,6 +24,16 @@ E = np.array([[0.0, -1.0], [1.0, 0.0]])
 EXIT_POINT_TOLERANCE = 1e-9
 """Poses closer than this (m) to a cable exit point have no cable direction and are refused."""
 
+CONTACT_TOLERANCE = 1e-9
+"""Poses closer than this (m) to a contact point are on it: the tipping constraint about that contact
+then does not depend on the cable forces (it reads ``0 ≤ ±G``), whatever the rounding."""
+
+
+def lever_arm(P: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """``P − c`` for poses ``P`` (..., 2), exactly zero within `CONTACT_TOLERANCE` of the contact ``c``."""
+    r = P - c
+    return np.where((norm(r) <= CONTACT_TOLERANCE)[..., None], 0.0, r)
+
 
 def cross2(a, b):
     """2-D cross product ``a_x b_y − a_y b_x``, broadcast over leading axes."""
@@ -201,7 +211,7 @@ def tipping_constraints(robot: Robot, poses) -> TippingConstraints:
         if base.fixed:
             continue
         for k, (c, sign, side) in enumerate(((base.left_contact, -1.0, "left"), (base.right_contact, 1.0, "right"))):
-            r = P - c
+            r = lever_arm(P, c)
             length = norm(r)
             scale = np.where(length > 0, 1.0 / np.where(length > 0, length, 1.0), 0.0)
             n = sign * (r @ E.T) * scale[:, None]

@@ -13,7 +13,7 @@ from itertools import combinations
 import numpy as np
 
 from .model import Robot
-from .statics import as_poses, cross2, unit_vectors, weight_moments
+from .statics import as_poses, cross2, lever_arm, unit_vectors, weight_moments
 
 
 @dataclass(frozen=True)
@@ -84,8 +84,8 @@ def tension_space(robot: Robot, pose, base: int, *, tipping: bool = True) -> Ten
     labels = [f"t_max {n}" for n in names] + [f"t_min {n}" for n in names]
     if tipping and not spec.fixed:
         G = weight_moments(robot)[base]
-        left = cross2(p - spec.left_contact, u)
-        right = cross2(p - spec.right_contact, u)
+        left = cross2(lever_arm(p, spec.left_contact), u)
+        right = cross2(lever_arm(p, spec.right_contact), u)
         rows += [-left[None, :], right[None, :]]
         rhs += [np.array([-G[0]]), np.array([G[1]])]
         labels += [f"tipping {spec.name} left", f"tipping {spec.name} right"]
