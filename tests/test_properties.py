@@ -201,6 +201,15 @@ def _margins_match(a, b, tol):
         np.testing.assert_allclose(x[~inf], y[~inf], rtol=0, atol=tol)
 
 
+def _off_emptiness_boundary(robot, P):
+    """The poses whose A_2 is clearly empty or clearly not. Whether A_2 is empty is decided to a
+    tolerance, so where it is within that of empty, rounding (a translation, a mirror image, a scaling)
+    may tip the answer between -inf and a finite margin; both are right there."""
+    P = np.array([p for p in P if abs(_emptiness_slack(robot, p)) > BAND * robot.force_scale]).reshape(-1, 2)
+    assume(len(P) > 0)
+    return P
+
+
 def _status_match_off_boundary(a, b, band):
     clear = np.minimum(np.abs(a.margin), np.abs(a.cable_margin)) > band
     np.testing.assert_array_equal(a.status[clear], b.status[clear])
@@ -211,6 +220,7 @@ def _status_match_off_boundary(a, b, band):
 def test_translating_along_the_ground_changes_nothing(case, dx):
     robot, P = case
     moved = translated(robot, dx)
+    P = _off_emptiness_boundary(robot, P)
     a = mcdpr.evaluate(robot, P)
     b = mcdpr.evaluate(moved, P + [dx, 0.0])
     # Coordinates of size |dx| carry a rounding error of about 1e-16 |dx| m into the directions.
@@ -225,6 +235,7 @@ def test_translating_along_the_ground_changes_nothing(case, dx):
 def test_mirroring_mirrors_the_map(case):
     robot, P = case
     image = mirrored(robot)
+    P = _off_emptiness_boundary(robot, P)
     a = mcdpr.evaluate(robot, P)
     b = mcdpr.evaluate(image, P * [-1.0, 1.0])
     _margins_match(a, b, _tol(robot))
@@ -236,7 +247,7 @@ def test_mirroring_mirrors_the_map(case):
 @budget(2.0)
 def test_a_symmetric_robot_has_a_symmetric_map(robot, data):
     robot = symmetric(robot)
-    P = data.draw(poses(robot))
+    P = _off_emptiness_boundary(robot, data.draw(poses(robot)))
     a = mcdpr.evaluate(robot, P)
     b = mcdpr.evaluate(robot, P * [-1.0, 1.0])
     _margins_match(a, b, _tol(robot))
@@ -342,9 +353,7 @@ def test_scaling_all_forces_by_k_scales_margins_by_k(case, k):
     robot, P = case
     big = scaled(robot, k)
     assume(big.force_scale > 0)
-    # Whether A_2 is empty is decided to a tolerance: poses within it of empty are left out.
-    P = np.array([p for p in P if abs(_emptiness_slack(robot, p)) > BAND * robot.force_scale])
-    assume(len(P) > 0)
+    P = _off_emptiness_boundary(robot, P)
     a = mcdpr.evaluate(robot, P)
     b = mcdpr.evaluate(big, P)
     inf = np.isinf(a.margin)
