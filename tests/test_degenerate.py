@@ -14,7 +14,7 @@ import pytest
 import mcdpr
 from lp_oracle import lp_status
 from mcdpr import Base, Cable, PoseError, Robot
-from mcdpr.tension_space import tension_space
+from mcdpr.tensions import tension_space
 from strategies import normalised
 
 METHODS = ("minkowski", "hsm", "hull")
@@ -264,13 +264,8 @@ def test_a_tiny_cable_range_next_to_a_zero_one():
     check(r, [[1.0, 0.0]])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="mcdpr.tension_space is both a public function and a submodule: once the submodule is "
-    "imported (mcdpr.wrench_set imports it), the package attribute is the module, and "
-    "mcdpr.tension_space(...) raises TypeError. Fix in src/mcdpr/__init__.py (not this session's file).",
-)
 def test_the_public_tension_space_function_is_callable():
+    """It was shadowed by a submodule of the same name once that was imported (found here)."""
     import mcdpr.wrench_set  # noqa: F401  (any analysis imports it)
 
     r = two_bases()

@@ -32,7 +32,7 @@ _PUBLIC = {
     ),
     "simulation": ("PoseSimulation", "TrajectorySimulation", "build_mjcf", "simulate_poses", "simulate_trajectory"),
     "tension_distribution": ("TensionDistribution", "contact_forces", "distribute_tensions"),
-    "tension_space": ("TensionSpace", "tension_space"),
+    "tensions": ("TensionSpace", "tension_space"),
     "trajectory": ("TrajectoryAnalysis", "analyse_trajectory"),
     "workspace": ("WorkspaceMap", "compute_workspace"),
     "wrench_set": ("Hyperplanes", "WrenchSet", "compute_available_wrench_set", "hyperplanes", "tension_spaces"),

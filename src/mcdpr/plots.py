@@ -9,7 +9,7 @@ import numpy as np
 
 from .evaluation import Status
 from .model import Robot
-from .tension_space import TensionSpace
+from .tensions import TensionSpace
 from .wrench_set import Hyperplanes, WrenchSet
 
 STATUS_COLOURS = {

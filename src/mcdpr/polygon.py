@@ -42,7 +42,8 @@ def clean_cycle(vertices: np.ndarray, tolerance: float, *, collinear: float | No
                 length = np.linalg.norm(chord)
                 before, after = here - prev, nxt - here
                 turn = abs(cross2(before, after)) / (np.linalg.norm(before) * np.linalg.norm(after))
-                if length > tolerance and (abs(cross2(chord, here - prev)) / length <= collinear or turn < PARALLEL_SINE):
+                off_chord = abs(cross2(chord, here - prev)) / length if length > 0 else 0.0
+                if length > tolerance and (off_chord <= collinear or turn < PARALLEL_SINE):
                     del cycle[k]
                     changed = True
                     break

@@ -25,7 +25,7 @@ import numpy as np
 from .model import Robot
 from .polygon import PARALLEL_SINE, clean_cycle, convex_hull_polygon, edge_facets, order_counter_clockwise
 from .statics import E, as_poses, tipping_constraints, unit_vectors, wrench_matrix
-from .tension_space import TensionSpace, tension_space
+from .tensions import TensionSpace, tension_space
 
 Method = Literal["hull", "hsm"]
 RELATIVE_TOLERANCE = 1e-9

@@ -39,7 +39,7 @@ from .polytope import (
     minkowski_sum_by_hyperplane_shifting,
     vertices_of_inequalities,
 )
-from .tension_space import TensionSpace
+from .tensions import TensionSpace
 from .wrench_set import RELATIVE_TOLERANCE, WrenchSet
 
 MethodND = Literal["hsm", "hull"]
