@@ -171,4 +171,4 @@ def test_compute_workspace_of_a_planar_body_uses_the_exact_kernel():
     X, Y = np.meshgrid(wmap.x, wmap.y)
     poses = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
     np.testing.assert_array_equal(wmap.status.ravel(), feasibility_status(robot, poses))
-    assert np.isnan(wmap.margin).all()
+    assert wmap.margin is None and wmap.cable_margin is None  # classes only, never NaN

@@ -18,14 +18,15 @@ class WorkspaceMap:
 
     ``x`` (nx,) and ``y`` (ny,) are the cell centres, m, and ``extent`` their outer edges
     ``(x_min, x_max, y_min, y_max)``; ``margin``, ``cable_margin`` (N) and
-    ``status`` (`Status` codes) have shape (ny, nx): row ``i`` is ``y[i]``.
+    ``status`` (`Status` codes) have shape (ny, nx): row ``i`` is ``y[i]``. Maps of n-D robots
+    (`mcdpr.workspace_nd`) hold classes only: their margins are None, not computed.
     """
 
     x: np.ndarray
     y: np.ndarray
     extent: tuple[float, float, float, float]
-    margin: np.ndarray
-    cable_margin: np.ndarray
+    margin: np.ndarray | None
+    cable_margin: np.ndarray | None
     status: np.ndarray
     models_slip: bool = False
     """Whether the robot models wheel slip (then ``slipping`` is one of the classes)."""

@@ -3,8 +3,8 @@
 The classes come from the exact batch kernel `mcdpr.kernel_nd.feasibility_status` (feasible,
 slipping, tipping, infeasible; `mcdpr.evaluation_nd` gives their order of precedence). Maps hold
 classes only: margins of 3-D and 6-D wrench sets are computed per pose by `mcdpr.evaluate`
-(hyperplane shifting), too slow for maps, so the ``margin`` arrays of maps from this module are
-NaN (not computed).
+(hyperplane shifting), too slow for maps, so the ``margin`` and ``cable_margin`` of maps from this
+module are None (not computed).
 
 - Spatial robots: `compute_volume_map` classifies the voxel centres of a box at one platform
   orientation ``(roll, pitch, yaw)``; `VolumeMap.slice_at` takes the horizontal slice nearest a
@@ -95,8 +95,7 @@ class VolumeMap:
         """The horizontal slice of voxels nearest height ``z``, as a `WorkspaceMap` in ``x, y``."""
         k = int(np.argmin(np.abs(self.z - z)))
         status = self.status[k]
-        nan = np.full(status.shape, np.nan)
-        return WorkspaceMap(self.x, self.y, self.extent[:4], nan, nan.copy(), status, self.models_slip)
+        return WorkspaceMap(self.x, self.y, self.extent[:4], None, None, status, self.models_slip)
 
 
 def _classify_grid(robot, positions: np.ndarray, orientation: np.ndarray, packed) -> np.ndarray:
@@ -193,6 +192,5 @@ def compute_planar_map(
     status = _classify_grid(robot, np.column_stack([X.ravel(), Y.ravel()]), angles, pack_robot_nd(robot))
     if progress is not None:
         progress(nx * ny, nx * ny)
-    nan = np.full((ny, nx), np.nan)
     extent = (*map(float, x_range), *map(float, y_range))
-    return WorkspaceMap(x, y, extent, nan, nan.copy(), status.reshape(ny, nx), robot.has_friction)
+    return WorkspaceMap(x, y, extent, None, None, status.reshape(ny, nx), robot.has_friction)
