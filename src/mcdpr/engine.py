@@ -206,7 +206,8 @@ def _tipping_normal(px, py, cx, cy, sign):
     (sign +1 for the right contact, -1 for the left), zero on the contact (`CONTACT_TOLERANCE`)."""
     rx = px - cx
     ry = py - cy
-    if math.hypot(rx, ry) <= CONTACT_TOLERANCE:  # a compile-time constant for numba
+    # Squares that overflow are far from the contact, squares that underflow are on it.
+    if rx * rx + ry * ry <= CONTACT_TOLERANCE * CONTACT_TOLERANCE:  # a compile-time constant
         return 0.0, 0.0
     return -sign * ry, sign * rx
 
@@ -336,10 +337,11 @@ def _walk_margin(sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, re
 
 
 @numba.njit(inline="always", **_JIT)
-def _direct_margin(polys, nv, m, enx, eny, eok, required, tol):
-    """`_walk_margin` for few edges: the support value of the sum in each edge normal, directly
-    as ``h(e) = Σ_j max_v e · v`` over the summands' vertices (no sort; quadratic, branch-free)."""
-    p = nv.shape[0]
+def _zonotope_margin(sx, sy, count, gx, gy, m, enx, eny, eok, required, tol):
+    """`_direct_margin` for a sum of zonotopes (A_1), from their generators: with ``(sx, sy)`` the
+    sum of the lowest vertices and every generator in the upper half-plane, the support value is
+    ``h(e) = e · s + Σ_g max(0, e · g)`` and the width across ``e`` is ``Σ_g |e · g|``: one dot
+    product per cable instead of one per vertex."""
     thinnest = math.inf
     wx = 0.0
     wy = 0.0
@@ -357,21 +359,91 @@ def _direct_margin(polys, nv, m, enx, eny, eok, required, tol):
                 e0x, e0y = ex, ey
             elif not full and abs(ex * e0y - ey * e0x) > 1e-12:
                 full = True
-            h = 0.0
+            h = ex * sx + ey * sy
             width = 0.0
-            for j in range(p):
-                hj = -math.inf
-                lj = math.inf
-                for i in range(nv[j]):
-                    v = ex * polys[j, i, 0] + ey * polys[j, i, 1]
-                    hj = max(hj, v)
-                    lj = min(lj, v)
-                h += hj
-                width += hj - lj
+            for j in range(count.shape[0]):
+                for i in range(count[j]):
+                    v = ex * gx[j, i] + ey * gy[j, i]
+                    h += max(0.0, v)
+                    width += abs(v)
             if width < thinnest:
                 thinnest, wx, wy = width, ex, ey
             for r in range(required.shape[0]):
                 best = min(best, h - (ex * required[r, 0] + ey * required[r, 1]))
+    if full and thinnest <= tol:
+        full, e0x, e0y = False, wx, wy
+    return best, full, have_dir, e0x, e0y
+
+
+@numba.njit(inline="always", **_JIT)
+def _direct_margin(polys, nv, required, tol):
+    """`_walk_margin` for few edges: for each edge of each summand ``F_j0`` (longer than ``tol``),
+    with outward normal ``e``, the support value of the sum directly, ``h(e) = e · v_edge +
+    Σ_{j ≠ j0} max_v e · v`` (the edge lies on its own polygon's support line; no sort)."""
+    p = nv.shape[0]
+    # The sum can be thinner than tol only if every summand is (area <= width * perimeter / 2).
+    maybe_thin = True
+    for j in range(p):
+        n = nv[j]
+        twice_area = 0.0
+        perimeter = 0.0
+        for i in range(n):
+            k = i + 1 if i + 1 < n else 0
+            twice_area += polys[j, i, 0] * polys[j, k, 1] - polys[j, k, 0] * polys[j, i, 1]
+            dx = polys[j, k, 0] - polys[j, i, 0]
+            dy = polys[j, k, 1] - polys[j, i, 1]
+            perimeter += math.sqrt(dx * dx + dy * dy)
+        if 0.5 * twice_area > tol * perimeter:
+            maybe_thin = False
+            break
+    best = math.inf
+    have_dir = False
+    full = False
+    e0x = 0.0
+    e0y = 0.0
+    thinnest = math.inf
+    wx = 0.0
+    wy = 0.0
+    for j0 in range(p):
+        n0 = nv[j0]
+        if n0 < 2:
+            continue
+        for i0 in range(n0):
+            k0 = i0 + 1 if i0 + 1 < n0 else 0
+            dx = polys[j0, k0, 0] - polys[j0, i0, 0]
+            dy = polys[j0, k0, 1] - polys[j0, i0, 1]
+            length = math.sqrt(dx * dx + dy * dy)
+            if length <= tol:
+                continue
+            ex = dy / length
+            ey = -dx / length
+            if not have_dir:
+                have_dir = True
+                e0x, e0y = ex, ey
+            elif not full and abs(ex * e0y - ey * e0x) > 1e-12:
+                full = True
+            h = ex * polys[j0, i0, 0] + ey * polys[j0, i0, 1]
+            for j in range(p):
+                if j == j0:
+                    continue
+                hj = -math.inf
+                for i in range(nv[j]):
+                    hj = max(hj, ex * polys[j, i, 0] + ey * polys[j, i, 1])
+                h += hj
+            for r in range(required.shape[0]):
+                best = min(best, h - (ex * required[r, 0] + ey * required[r, 1]))
+            if maybe_thin:
+                width = 0.0
+                for j in range(p):
+                    hj = -math.inf
+                    lj = math.inf
+                    for i in range(nv[j]):
+                        v = ex * polys[j, i, 0] + ey * polys[j, i, 1]
+                        hj = max(hj, v)
+                        lj = min(lj, v)
+                    width += hj - lj
+                if width < thinnest:
+                    thinnest, wx, wy = width, ex, ey
     if full and thinnest <= tol:
         # Thinner than the tolerance: a segment, like `mcdpr.polygon.clean_cycle` says.
         full, e0x, e0y = False, wx, wy
@@ -436,7 +508,9 @@ def _margins_chunk(
             for s in range(cable_start[j], cable_start[j + 1]):
                 dx = exits[s, 0] - px
                 dy = exits[s, 1] - py
-                length = math.hypot(dx, dy)  # no overflow for poses far away
+                d2 = dx * dx + dy * dy
+                # hypot is slower; it is needed only where the squares overflow or underflow.
+                length = math.sqrt(d2) if 1e-300 < d2 < 1e300 else math.hypot(dx, dy)
                 if length <= exit_tol:
                     ok = False
                     length = 1.0
@@ -486,9 +560,9 @@ def _margins_chunk(
             sy += corner[j, 1]
             m = _add_zonotope_edges(j, count[j], gx, gy, gn, gkey, gok, edx, edy, enx, eny, eok, key, order, m)
         if direct:
-            for j in range(p):
-                _zonotope_polygon(j, count[j], corner, gx, gy, polys, nv)
-            value, full, have_dir, e0x, e0y = _direct_margin(polys, nv, m, enx, eny, eok, required, tol)
+            value, full, have_dir, e0x, e0y = _zonotope_margin(
+                sx, sy, count, gx, gy, m, enx, eny, eok, required, tol
+            )
         else:
             value, full, have_dir, e0x, e0y = _walk_margin(
                 sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required, tol
@@ -534,14 +608,15 @@ def _margins_chunk(
             if n == 0:
                 empty = True
                 break
-            vx, vy, m = _add_polygon_edges(polys, j, n, tol, edx, edy, enx, eny, eok, key, order, m)
-            sx += vx
-            sy += vy
+            if not direct:
+                vx, vy, m = _add_polygon_edges(polys, j, n, tol, edx, edy, enx, eny, eok, key, order, m)
+                sx += vx
+                sy += vy
         if empty:
             margin[q] = -math.inf
             continue
         if direct:
-            value, full, have_dir, e0x, e0y = _direct_margin(polys, nv, m, enx, eny, eok, required, tol)
+            value, full, have_dir, e0x, e0y = _direct_margin(polys, nv, required, tol)
         else:
             value, full, have_dir, e0x, e0y = _walk_margin(
                 sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required, tol
