@@ -230,15 +230,20 @@ def machine():
 # src/mcdpr/engine.py for the bundled robot: 2 bases x 2 cables, one required vertex; sqrt,
 # division, max and compare count as one each. A_2's zonotopes are cut at `clipped` of poses.
 def kernel_flops(clipped_fraction):
+    """Floating-point operations per pose of the kernel for the bundled robot, counted from the code."""
     per_cable = 2 + 4 + 2 + 4 + 1 + 4 + 5 + 2  # direction, length, unit vector, centre, flip, key, generator
     q, p = 4, 2
-    zonotope = 4 * q  # vertices of the parallelograms
-    a1 = 2 * q * (2 * q * 4 + 4 + 3)  # 8 normals x 8 vertices (2 mul, 1 add, 1 max) + margin, parallel test
+    # A_1 from the generators: 2q normals x (q generators: dot 3, max and add 2, abs and add 2)
+    # plus the corner's dot product, the margin and the parallel test.
+    a1 = 2 * q * (7 * q + 3 + 3 + 3)
     cut_test = p * 2 * (5 + 3 + 2 * 4)  # two tipping lines per base: normal, value, generators
+    zonotope = 4 * q  # vertices of the parallelograms
     clip = p * 2 * (5 * 6 + 2 * 7)  # Sutherland-Hodgman on ~5 vertices, two intersections
-    edges = 12 * (2 + 3 + 1 + 2 + 5)  # difference, length, sqrt, normal, key
-    a2 = 12 * (12 * 4 + 4 + 3)
-    return per_cable * q + zonotope + a1 + cut_test + clipped_fraction * (zonotope + clip + edges + a2)
+    thin_test = 6 * 9  # area and perimeter of the first summand (which is not thin)
+    # A_2: ~12 edges x (difference 2, length 4, normal 2, own support 3, the other base's max over
+    # ~6 vertices 4 each, margin 3, parallel test 3).
+    a2 = 12 * (2 + 4 + 2 + 3 + 6 * 4 + 3 + 3)
+    return per_cable * q + a1 + cut_test + clipped_fraction * (zonotope + clip + thin_test + a2)
 
 
 # --- the benchmark -------------------------------------------------------------------------------
