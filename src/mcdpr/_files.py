@@ -66,6 +66,18 @@ def finite_or_text(value: float):
     return value if math.isfinite(value) else ("inf" if value > 0 else "-inf")
 
 
+def wrench_set_json(ws) -> dict:
+    """A wrench set (any dimension) as JSON: dimension, vertices, facets with their constraint."""
+    return {
+        "dimension": ws.dimension,
+        "vertices": ws.vertices.tolist(),
+        "facets": [
+            {"normal": n.tolist(), "offset": finite_or_text(float(d)), "constraint": label}
+            for n, d, label in zip(ws.normals, ws.offsets, ws.labels, strict=True)
+        ],
+    }
+
+
 def dumps_json(data) -> str:
     return json.dumps(data, indent=2, allow_nan=False) + "\n"
 

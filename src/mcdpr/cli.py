@@ -110,23 +110,10 @@ def cmd_check(args) -> int:
     return 0
 
 
-def _wrench_set_json(ws):
-    from ._files import finite_or_text
-
-    return {
-        "dimension": ws.dimension,
-        "vertices": ws.vertices.tolist(),
-        "facets": [
-            {"normal": n.tolist(), "offset": finite_or_text(float(d)), "constraint": label}
-            for n, d, label in zip(ws.normals, ws.offsets, ws.labels, strict=True)
-        ],
-    }
-
-
 def cmd_aws(args) -> int:
     import numpy as np
 
-    from ._files import check_output_path, dumps_json, finite_or_text, save_figure, write_text
+    from ._files import check_output_path, dumps_json, finite_or_text, save_figure, wrench_set_json, write_text
     from .margin import capacity_margin
     from .statics import as_poses
     from .wrench_set import compute_available_wrench_set, tension_spaces
@@ -172,8 +159,8 @@ def cmd_aws(args) -> int:
                 {"base": b.name, "cables": [c.name for c in b.cables], "vertices": ts.vertices.tolist()}
                 for b, ts in zip(robot.bases, spaces, strict=True)
             ],
-            "A1": _wrench_set_json(a1),
-            "A2": _wrench_set_json(a2),
+            "A1": wrench_set_json(a1),
+            "A2": wrench_set_json(a2),
             "cable_margin": finite_or_text(m1),
             "margin": finite_or_text(m2),
             "status": str(STATUS_LABELS[status]),

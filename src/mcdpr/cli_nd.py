@@ -11,21 +11,8 @@ import time
 import numpy as np
 
 
-def _wrench_set_json(ws):
-    from ._files import finite_or_text
-
-    return {
-        "dimension": ws.dimension,
-        "vertices": ws.vertices.tolist(),
-        "facets": [
-            {"normal": n.tolist(), "offset": finite_or_text(float(d)), "constraint": label}
-            for n, d, label in zip(ws.normals, ws.offsets, ws.labels, strict=True)
-        ],
-    }
-
-
 def aws_nd(robot, args) -> int:
-    from ._files import check_output_path, dumps_json, finite_or_text, save_figure, write_text
+    from ._files import check_output_path, dumps_json, finite_or_text, save_figure, wrench_set_json, write_text
     from .errors import McdprError
     from .evaluation import STATUS_LABELS
     from .evaluation_nd import classify_nd
@@ -82,7 +69,7 @@ def aws_nd(robot, args) -> int:
                 {"base": b.name, "cables": [c.name for c in b.cables], "vertices": ts.vertices.tolist()}
                 for b, ts in zip(robot.bases, spaces, strict=True)
             ],
-            **{key: _wrench_set_json(ws) for key, (_, ws) in sets.items()},
+            **{key: wrench_set_json(ws) for key, (_, ws) in sets.items()},
             "cable_margin": finite_or_text(margins["A1"]),
             "margin": finite_or_text(margins["A2"]),
             "status": str(STATUS_LABELS[status]),

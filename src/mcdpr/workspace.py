@@ -12,6 +12,21 @@ from .evaluation import REPORT_ORDER, EvaluationMethod, Status, classify, evalua
 from .model import Robot
 
 
+def class_summary(status: np.ndarray, cell_size: float, size_key: str, *, models_slip: bool) -> dict:
+    """Count, fraction and size (``size_key``: area or volume of ``cell_size`` per cell) of each class,
+    in `REPORT_ORDER`; ``slipping`` only for robots that model slip."""
+    counts = np.bincount(status.ravel(), minlength=len(Status))
+    return {
+        s.label: {
+            "cells": int(counts[s]),
+            "fraction": float(counts[s] / status.size),
+            size_key: float(counts[s] * cell_size),
+        }
+        for s in REPORT_ORDER
+        if s != Status.SLIPPING or models_slip
+    }
+
+
 @dataclass(frozen=True)
 class WorkspaceMap:
     """Classes and margins on a regular grid of end-effector positions.
@@ -37,17 +52,7 @@ class WorkspaceMap:
 
     def summary(self) -> dict:
         """Count, fraction and area (m²) of each class."""
-        counts = np.bincount(self.status.ravel(), minlength=len(Status))
-        total = self.status.size
-        return {
-            s.label: {
-                "cells": int(counts[s]),
-                "fraction": float(counts[s] / total),
-                "area_m2": float(counts[s] * self.cell_area),
-            }
-            for s in REPORT_ORDER
-            if s != Status.SLIPPING or self.models_slip
-        }
+        return class_summary(self.status, self.cell_area, "area_m2", models_slip=self.models_slip)
 
 
 def default_bounds(robot: Robot) -> tuple[tuple[float, float], tuple[float, float]]:

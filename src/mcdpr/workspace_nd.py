@@ -21,10 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import McdprError
-from .evaluation import REPORT_ORDER, Status
 from .kernel_nd import feasibility_status, pack_robot_nd
 from .model import Robot
-from .workspace import WorkspaceMap
+from .workspace import WorkspaceMap, class_summary
 
 
 def _centres(lo: float, hi: float, n: int) -> np.ndarray:
@@ -79,17 +78,7 @@ class VolumeMap:
 
     def summary(self) -> dict:
         """Count, fraction and volume (m³) of each class."""
-        counts = np.bincount(self.status.ravel(), minlength=len(Status))
-        total = self.status.size
-        return {
-            s.label: {
-                "cells": int(counts[s]),
-                "fraction": float(counts[s] / total),
-                "volume_m3": float(counts[s] * self.cell_volume),
-            }
-            for s in REPORT_ORDER
-            if s != Status.SLIPPING or self.models_slip
-        }
+        return class_summary(self.status, self.cell_volume, "volume_m3", models_slip=self.models_slip)
 
     def slice_at(self, z: float) -> WorkspaceMap:
         """The horizontal slice of voxels nearest height ``z``, as a `WorkspaceMap` in ``x, y``."""
