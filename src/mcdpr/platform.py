@@ -35,9 +35,7 @@ import numpy as np
 
 from .errors import PoseError
 from .model import Robot
-
-EXIT_POINT_TOLERANCE = 1e-9
-"""An attachment point closer than this (m) to its cable's exit point has no cable direction."""
+from .statics import EXIT_POINT_TOLERANCE  # noqa: F401  (an attachment point that close has no direction)
 
 POSE_COLUMNS = {
     ("point", 2): ("x", "y"),
