@@ -20,6 +20,7 @@ from hypothesis import assume, given, note
 from hypothesis import strategies as st
 
 import mcdpr
+from checks import assert_same_polygon
 from lp_oracle import lp_status
 from mcdpr.evaluation import Status
 from strategies import (
@@ -48,21 +49,6 @@ def _tol(robot) -> float:
 
 def _hull_size(robot, pose, tipping) -> int:
     return int(np.prod([len(ts.vertices) for ts in mcdpr.tension_spaces(robot, pose, tipping=tipping)]))
-
-
-def _same_polygon(a, b, tol):
-    assert a.dimension == b.dimension, (a, b)
-    if a.dimension < 0:
-        return
-    assert len(a.vertices) == len(b.vertices), (a.vertices, b.vertices)
-    for v in a.vertices:
-        assert np.min(np.linalg.norm(b.vertices - v, axis=1)) <= tol, (a.vertices, b.vertices)
-    if a.dimension == 2:
-        assert len(a.normals) == len(b.normals)
-        for n, d in zip(a.normals, a.offsets, strict=True):
-            k = int(np.argmax(b.normals @ n))
-            assert b.normals[k] @ n == pytest.approx(1.0, abs=1e-9)
-            assert b.offsets[k] == pytest.approx(d, abs=tol)
 
 
 def _is_ccw_polygon(ws):
@@ -149,7 +135,7 @@ def test_methods_give_the_same_polytope_and_margins(case):
                 else:
                     assert len(ws.normals) == 0 and len(ws.vertices) == ws.dimension + 1
             if "hull" in sets:
-                _same_polygon(sets["hull"], sets["hsm"], tol)
+                assert_same_polygon(sets["hull"], sets["hsm"], tol)
             margins = {m: (ev.margin if tipping else ev.cable_margin)[k] for m, ev in evs.items()}
             margins.update({f"{m} polygon": mcdpr.capacity_margin(ws, R) for m, ws in sets.items()})
             assert margins["hsm"] == margins["hsm polygon"]

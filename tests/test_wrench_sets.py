@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import mcdpr
+from checks import assert_same_polygon
 from lp_oracle import lp_status
 from mcdpr import Base, Cable, Robot
 from random_robots import random_poses, random_robot
@@ -95,21 +96,6 @@ def test_moments_by_eq15_equal_eq16_random_robots():
         )
 
 
-def _same_polygon(a, b, tol):
-    assert a.dimension == b.dimension
-    if a.dimension < 0:
-        return
-    assert len(a.vertices) == len(b.vertices)
-    for v in a.vertices:
-        assert np.min(np.linalg.norm(b.vertices - v, axis=1)) <= tol
-    if a.dimension == 2:
-        assert len(a.normals) == len(b.normals)
-        for n, d in zip(a.normals, a.offsets, strict=True):
-            k = int(np.argmax(b.normals @ n))
-            assert b.normals[k] @ n == pytest.approx(1.0, abs=1e-9)
-            assert b.offsets[k] == pytest.approx(d, abs=tol)
-
-
 def _check_routes_agree(robot, poses):
     tol = 1e-7 * robot.force_scale
     R = robot.required_wrench_set
@@ -118,7 +104,7 @@ def _check_routes_agree(robot, poses):
         for tipping, engine_margin in ((True, ev.margin[k]), (False, ev.cable_margin[k])):
             hull = mcdpr.compute_available_wrench_set(robot, p, tipping=tipping, method="hull")
             hsm = mcdpr.compute_available_wrench_set(robot, p, tipping=tipping, method="hsm")
-            _same_polygon(hull, hsm, tol)
+            assert_same_polygon(hull, hsm, tol)
             m_hull, m_hsm = mcdpr.capacity_margin(hull, R), mcdpr.capacity_margin(hsm, R)
             if np.isinf(m_hull):
                 assert m_hsm == m_hull == engine_margin
