@@ -200,3 +200,14 @@ def test_console_script_and_module_entry_points(tmp_path):
             assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "missing.yaml" in proc.stderr
         else:
             assert proc.returncode == 0 and "valid robot file" in proc.stdout
+
+
+def test_outputs_get_the_usual_file_mode(tmp_path, capsys):
+    """Outputs are written to a private temporary file and renamed: they must not stay 0600."""
+    import os
+
+    out = tmp_path / "s.json"
+    assert run(capsys, "workspace", FOUR, "--resolution", "8", "6", "--json", str(out))[0] == 0
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~umask
