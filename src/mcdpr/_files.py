@@ -65,6 +65,20 @@ def save_figure(fig, path) -> Path:
     return write_atomically(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=150, bbox_inches="tight"))
 
 
+def write_figure(make_figure: Callable[[], object], path) -> Path:
+    """Draw ``make_figure()`` off screen (the Agg backend), write it atomically to ``path``, close it."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = make_figure()
+    try:
+        return save_figure(fig, path)
+    finally:
+        plt.close(fig)
+
+
 def finite_or_text(value: float):
     """A float for JSON: finite numbers as they are, ±inf as the strings "inf"/"-inf"."""
     return value if math.isfinite(value) else ("inf" if value > 0 else "-inf")

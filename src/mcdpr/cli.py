@@ -113,7 +113,7 @@ def cmd_check(args) -> int:
 def cmd_aws(args) -> int:
     import numpy as np
 
-    from ._files import check_output_path, dumps_json, finite_or_text, save_figure, wrench_set_json, write_text
+    from ._files import check_output_path, dumps_json, finite_or_text, wrench_set_json, write_figure, write_text
     from .margin import capacity_margin
     from .statics import as_poses
     from .wrench_set import compute_available_wrench_set, tension_spaces
@@ -167,12 +167,9 @@ def cmd_aws(args) -> int:
         }
         write_text(args.json, dumps_json(data))
     if args.output:
-        import matplotlib
-
-        matplotlib.use("Agg")
         from .figures import figure_aws
 
-        save_figure(figure_aws(robot, pose, method=args.method), args.output)
+        write_figure(lambda: figure_aws(robot, pose, method=args.method), args.output)
         print(f"  figure: {args.output}")
     return 0
 
@@ -205,7 +202,7 @@ def cmd_evaluate(args) -> int:
 def cmd_workspace(args) -> int:
     import numpy as np
 
-    from ._files import check_output_path, dumps_json, save_figure, write_atomically, write_text
+    from ._files import check_output_path, dumps_json, write_atomically, write_figure, write_text
     from .workspace import compute_workspace
 
     robot = _load(args.robot)
@@ -264,16 +261,9 @@ def cmd_workspace(args) -> int:
         }
         write_text(args.json, dumps_json(data))
     if args.output:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
         from .figures import figure_7b
 
-        fig = figure_7b(robot, wmap)
-        save_figure(fig, args.output)
-        plt.close(fig)
+        write_figure(lambda: figure_7b(robot, wmap), args.output)
         print(f"  map: {args.output}")
     return 0
 
@@ -324,7 +314,7 @@ def _poses_in(robot, path, poses):
 
 
 def cmd_trajectory(args) -> int:
-    from ._files import check_output_path, dumps_json, save_figure, write_text
+    from ._files import check_output_path, dumps_json, write_figure, write_text
     from .trajectory import analyse_trajectory, trajectory_csv, trajectory_json
 
     robot = _load(args.robot)
@@ -359,22 +349,15 @@ def cmd_trajectory(args) -> int:
         write_text(args.json, dumps_json(trajectory_json(robot, report)))
         print(f"  json: {args.json}")
     if args.output:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
         from .trajectory import figure_trajectory
 
-        fig = figure_trajectory(robot, report)
-        save_figure(fig, args.output)
-        plt.close(fig)
+        write_figure(lambda: figure_trajectory(robot, report), args.output)
         print(f"  figure: {args.output}")
     return 0
 
 
 def cmd_simulate(args) -> int:
-    from ._files import check_output_path, format_float, read_points_csv, save_figure, write_text
+    from ._files import check_output_path, format_float, read_points_csv, write_figure, write_text
     from .errors import McdprError
     from .simulation import simulate_poses, simulate_trajectory
 
@@ -435,18 +418,17 @@ def cmd_simulate(args) -> int:
             )
     print(f"  table: {args.output}")
     if args.plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
         from .simulation import plot_tilt
 
-        fig, ax = plt.subplots(figsize=(7, 3.4))
-        plot_tilt(result, ax=ax, tilt_threshold_deg=args.tilt_threshold)
-        fig.tight_layout()
-        save_figure(fig, args.plot)
-        plt.close(fig)
+        def tilt_figure():
+            import matplotlib.pyplot as plt
+
+            fig, ax = plt.subplots(figsize=(7, 3.4))
+            plot_tilt(result, ax=ax, tilt_threshold_deg=args.tilt_threshold)
+            fig.tight_layout()
+            return fig
+
+        write_figure(tilt_figure, args.plot)
         print(f"  plot: {args.plot}")
     return 0
 

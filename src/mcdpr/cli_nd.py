@@ -12,7 +12,7 @@ import numpy as np
 
 
 def aws_nd(robot, args) -> int:
-    from ._files import check_output_path, dumps_json, finite_or_text, save_figure, wrench_set_json, write_text
+    from ._files import check_output_path, dumps_json, finite_or_text, wrench_set_json, write_figure, write_text
     from .errors import McdprError
     from .evaluation import STATUS_LABELS
     from .evaluation_nd import classify_nd
@@ -76,22 +76,15 @@ def aws_nd(robot, args) -> int:
         }
         write_text(args.json, dumps_json(data))
     if args.output:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
         from .figures_nd import figure_wrench_sets_3d
 
-        fig = figure_wrench_sets_3d(robot, pose, method=args.method)
-        save_figure(fig, args.output)
-        plt.close(fig)
+        write_figure(lambda: figure_wrench_sets_3d(robot, pose, method=args.method), args.output)
         print(f"  figure: {args.output}")
     return 0
 
 
 def workspace_nd(robot, args, progress) -> int:
-    from ._files import check_output_path, dumps_json, save_figure, write_atomically, write_text
+    from ._files import check_output_path, dumps_json, write_atomically, write_figure, write_text
     from .errors import McdprError
     from .workspace_nd import compute_planar_map, compute_volume_map
 
@@ -154,21 +147,12 @@ def workspace_nd(robot, args, progress) -> int:
         }
         write_text(args.json, dumps_json(data))
     if args.output:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
         if spatial:
-            from .figures_nd import figure_volume_slices
-
-            fig = figure_volume_slices(robot, wmap)
+            from .figures_nd import figure_volume_slices as figure_map
         else:
-            from .figures import figure_7b
+            from .figures import figure_7b as figure_map
 
-            fig = figure_7b(robot, wmap)
-        save_figure(fig, args.output)
-        plt.close(fig)
+        write_figure(lambda: figure_map(robot, wmap), args.output)
         print(f"  map: {args.output}")
     sys.stdout.flush()
     return 0
