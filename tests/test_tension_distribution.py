@@ -8,8 +8,8 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 import mcdpr
+from hand_cases import HAND_POSE, hand_robot
 from lp_oracle import lp_feasible
-from mcdpr import Base, Cable, Robot
 from mcdpr.workspace import default_bounds
 from random_robots import random_poses, random_robot
 
@@ -24,25 +24,6 @@ def raw_unit_vectors(robot, pose):
 def sample(robot, n, seed):
     (x0, x1), (y0, y1) = default_bounds(robot)
     return np.random.default_rng(seed).uniform([x0, y0], [x1, y1], size=(n, 2))
-
-
-def hand_robot(exits=((1.0, 2.0), (3.0, 4.0))) -> Robot:
-    """One base, contacts (0,0)-(1,0), 1 kg at (0.5, 0.5), g = 10, limits [0, 10] N; P = (3, 2).
-
-    Cable C11 exits at (1, 2): u1 = (-1, 0); cable C21 at (3, 4): u2 = (0, 1). So W t = (-t1, t2),
-    m_Cr = 5 - 2 t1 - 2 t2 (>= 0 keeps the left contact down), m_Cl = -5 - 2 t1 - 3 t2 (<= 0).
-    """
-    base = Base(
-        "M1",
-        1.0,
-        np.array([0.5, 0.5]),
-        np.array([[0.0, 0.0], [1.0, 0.0]]),
-        tuple(Cable(f"C{i + 1}1", np.array(a), 0.0, 10.0) for i, a in enumerate(exits)),
-    )
-    return Robot("hand", (base,), end_effector_mass=0.0, gravity=10.0)
-
-
-HAND_POSE = np.array([3.0, 2.0])
 
 
 def test_hand_case_tensions_and_contact_forces():

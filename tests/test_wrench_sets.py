@@ -8,30 +8,9 @@ import pytest
 
 import mcdpr
 from checks import assert_same_polygon
+from hand_cases import HAND_POSE, hand_robot
 from lp_oracle import lp_status
-from mcdpr import Base, Cable, Robot
 from random_robots import random_poses, random_robot
-
-
-def hand_robot(cables=2) -> Robot:
-    """One base, contacts (0,0)-(1,0), 1 kg at (0.5, 0.5), g = 10; P = (3, 2).
-
-    Cable 1 exits at (1, 2): u1 = (-1, 0). Cable 2 exits at (3, 4): u2 = (0, 1). Limits [0, 10].
-    Moments about the right contact: m_Cr = 5 - 2 t1 - 2 t2 (>= 0); about the left one:
-    m_Cl = -5 - 2 t1 - 3 t2 (<= 0, always). So A_2 = {(-t1, t2) : t >= 0, t1 + t2 <= 2.5}.
-    """
-    exits = [(1.0, 2.0), (3.0, 4.0)][:cables]
-    base = Base(
-        "M1",
-        1.0,
-        np.array([0.5, 0.5]),
-        np.array([[0.0, 0.0], [1.0, 0.0]]),
-        tuple(Cable(f"C{i + 1}1", np.array(a), 0.0, 10.0) for i, a in enumerate(exits)),
-    )
-    return Robot("hand", (base,), end_effector_mass=0.0, gravity=10.0, required_wrench_set=np.array([[-0.5, 0.5]]))
-
-
-HAND_POSE = np.array([3.0, 2.0])
 
 
 @pytest.mark.parametrize("method", ["hsm", "hull"])
@@ -61,7 +40,7 @@ def test_hand_computed_moments_and_engine():
 
 def test_hand_computed_segment_single_cable():
     """With one cable, A_1 is the segment {(-t, 0) : 0 <= t <= 10} and A_2 keeps t <= 2.5."""
-    robot = hand_robot(cables=1)
+    robot = hand_robot(exits=((1.0, 2.0),))
     for method in ("hsm", "hull"):
         a2 = mcdpr.compute_available_wrench_set(robot, HAND_POSE, method=method)
         assert a2.dimension == 1
