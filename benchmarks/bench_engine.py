@@ -150,7 +150,7 @@ COMPILE_SNIPPET = """
 import sys, time
 t = time.perf_counter()
 import numpy as np, mcdpr
-from mcdpr import engine
+import mcdpr.engine.planar as engine
 robot = mcdpr.load_robot(sys.argv[1])
 t_import = time.perf_counter() - t
 t = time.perf_counter(); mcdpr.evaluate(robot, np.array([[1.0, 0.5]])); t_first = time.perf_counter() - t
@@ -263,11 +263,11 @@ def main(argv=None):
     repeat = args.repeat or (3 if quick else 7)
 
     import mcdpr
-    from mcdpr import engine
+    import mcdpr.engine.planar as engine
 
     robot = mcdpr.load_robot(ROBOT_FILE)
     rng = np.random.default_rng(2024)
-    from mcdpr.workspace import default_bounds
+    from mcdpr.analysis.workspace import default_bounds
 
     (x0, x1), (y0, y1) = default_bounds(robot)
     poses = rng.uniform([x0, y0], [x1, y1], size=(n, 2))

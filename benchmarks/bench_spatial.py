@@ -1,7 +1,7 @@
 """Speed of the n-D routes on the FASTKIT-like robot (two bases, eight cables, 6-DoF platform).
 
-Side by side: the exact status kernel (`mcdpr.kernel_nd.feasibility_status`), the compiled exact
-margins (`mcdpr.kernel_nd.margins_nd`, the default of `mcdpr.evaluate` for these robots), a
+Side by side: the exact status kernel (`mcdpr.engine.planar.general.feasibility_status`), the compiled exact
+margins (`mcdpr.engine.planar.general.margins_nd`, the default of `mcdpr.evaluate` for these robots), a
 per-pose LP (scipy HiGHS, the same decision), and the per-pose polytope routes (hyperplane
 shifting and convex hull, `mcdpr.evaluate(..., method=...)`).
 
@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 import mcdpr
-from mcdpr.kernel_nd import feasibility_status, margins_nd, pack_robot_nd
+from mcdpr.engine.general import feasibility_status, margins_nd, pack_robot_nd
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 from lp_oracle_nd import lp_status_nd  # noqa: E402

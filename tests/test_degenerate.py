@@ -14,7 +14,7 @@ import pytest
 import mcdpr
 from lp_oracle import lp_status
 from mcdpr import Base, Cable, PoseError, Robot
-from mcdpr.tensions import tension_space
+from mcdpr.sets.tensions import tension_space
 from strategies import normalised
 
 METHODS = ("minkowski", "hsm", "hull")
@@ -101,7 +101,7 @@ def test_a_pose_just_outside_the_exit_point_tolerance_is_defined():
     """Beyond ``EXIT_POINT_TOLERANCE`` (1e-9 m) a cable has a direction and the pose is analysed."""
     r = two_bases()
     a = r.bases[0].cables[0].exit_point
-    from mcdpr.statics import EXIT_POINT_TOLERANCE
+    from mcdpr.statics.planar import EXIT_POINT_TOLERANCE
 
     check(r, [a + [0.0, -3 * EXIT_POINT_TOLERANCE], a + [2 * EXIT_POINT_TOLERANCE, 0.0]])
 
@@ -266,7 +266,7 @@ def test_a_tiny_cable_range_next_to_a_zero_one():
 
 def test_the_public_tension_space_function_is_callable():
     """It was shadowed by a submodule of the same name once that was imported (found here)."""
-    import mcdpr.wrench_set  # noqa: F401  (any analysis imports it)
+    import mcdpr.sets.planar  # noqa: F401  (any analysis imports it)
 
     r = two_bases()
     assert mcdpr.tension_space(r, [1.0, 0.5], 0).vertices.shape[1] == 2

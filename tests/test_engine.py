@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import mcdpr
-from mcdpr import engine
+import mcdpr.engine.planar as engine
 from random_robots import random_poses, random_robot
 
 

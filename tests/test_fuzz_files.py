@@ -268,7 +268,7 @@ def test_the_loader_is_safe():
     """No tag constructs a Python object: load_robot uses yaml.safe_load."""
     import inspect
 
-    from mcdpr import robot_file
+    import mcdpr.model.file as robot_file
 
     source = inspect.getsource(robot_file)
     assert "yaml.safe_load" in source

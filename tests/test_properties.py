@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 import mcdpr
 from checks import assert_same_polygon
 from lp_oracle import lp_status
-from mcdpr.evaluation import Status
+from mcdpr.status import Status
 from strategies import (
     budget,
     count_cases,

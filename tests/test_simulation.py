@@ -11,8 +11,8 @@ import pytest
 
 import mcdpr
 from mcdpr import Base, Cable, Robot
+from mcdpr.analysis.workspace import default_bounds
 from mcdpr.cli import main
-from mcdpr.workspace import default_bounds
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -108,8 +108,8 @@ def test_predicted_classes_agree_with_mujoco(name):
     tipped = int(sim.tipped[PER_CLASS:].sum())
     assert (stayed, tipped) == (PER_CLASS, PER_CLASS), f"{name}: {stayed} feasible stayed, {tipped} tipping tipped"
     # Far from the thresholds, not just on the right side of them.
-    assert sim.max_tilt_deg[:PER_CLASS].max() < 0.5 * mcdpr.simulation.TILT_THRESHOLD_DEG
-    assert sim.max_tilt_deg[PER_CLASS:].min() > 2 * mcdpr.simulation.TILT_THRESHOLD_DEG
+    assert sim.max_tilt_deg[:PER_CLASS].max() < 0.5 * mcdpr.sim.mujoco.TILT_THRESHOLD_DEG
+    assert sim.max_tilt_deg[PER_CLASS:].min() > 2 * mcdpr.sim.mujoco.TILT_THRESHOLD_DEG
 
 
 def test_simulate_trajectory_tips_after_the_predicted_waypoint(four_cables):

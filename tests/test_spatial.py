@@ -8,9 +8,9 @@ import pytest
 
 import mcdpr
 from lp_oracle_nd import base_rows, geometry, lp_status_nd
-from mcdpr.constraints import base_constraints
-from mcdpr.platform import rotation_matrix, wrench_matrix_nd
-from mcdpr.wrench_set_nd import compute_wrench_set_nd
+from mcdpr.sets.general import compute_wrench_set_nd
+from mcdpr.statics.constraints import base_constraints
+from mcdpr.statics.platform import rotation_matrix, wrench_matrix_nd
 from random_robots_nd import KINDS, random_poses_nd, random_robot_nd
 
 
@@ -201,7 +201,7 @@ def test_fixed_cdpr_a1_is_the_zonotope_of_its_tension_box():
 
 
 def test_kernel_status_equals_margins_and_lp_on_bundled_examples(spatial_robot):
-    from mcdpr.kernel_nd import feasibility_status
+    from mcdpr.engine.general import feasibility_status
 
     rng = np.random.default_rng(17)
     poses = _example_poses(rng, spatial_robot, 400)
@@ -221,7 +221,7 @@ def test_kernel_status_equals_margins_and_lp_on_bundled_examples(spatial_robot):
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_kernel_status_equals_lp_on_random_robots(kind):
-    from mcdpr.kernel_nd import feasibility_status
+    from mcdpr.engine.general import feasibility_status
 
     rng = np.random.default_rng(18)
     checked = 0
@@ -245,7 +245,7 @@ def test_kernel_status_equals_lp_on_random_robots(kind):
 
 def test_compiled_margins_equal_hyperplane_shifting_on_bundled_examples(spatial_robot):
     """`margins_nd` (triples of rows, null space of dimension 2) = hsm, inside and outside A."""
-    from mcdpr.kernel_nd import margins_nd
+    from mcdpr.engine.general import margins_nd
 
     rng = np.random.default_rng(19)
     poses = _example_poses(rng, spatial_robot, 5)
@@ -263,7 +263,7 @@ def test_compiled_margins_equal_hyperplane_shifting_on_bundled_examples(spatial_
 def test_compiled_margins_equal_hyperplane_shifting_on_random_robots(kind):
     """Random robots: poses with a 2-D null space go through the compiled route, the others
     through the fallback; both must equal hsm (degenerate and empty sets included)."""
-    from mcdpr.kernel_nd import margins_nd
+    from mcdpr.engine.general import margins_nd
 
     rng = np.random.default_rng(21)
     compiled = 0
@@ -291,7 +291,7 @@ def test_compiled_margins_with_fixed_tensions():
     """Cables with t_min = t_max make T lower-dimensional; the compiled margins still equal hsm."""
     from dataclasses import replace
 
-    from mcdpr.kernel_nd import margins_nd
+    from mcdpr.engine.general import margins_nd
 
     robot = mcdpr.load_robot(mcdpr.example_path("fastkit_like"))
     cables = list(robot.bases[0].cables)

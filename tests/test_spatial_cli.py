@@ -13,7 +13,7 @@ import yaml
 
 import mcdpr
 from mcdpr.cli import main
-from mcdpr.kernel_nd import feasibility_status
+from mcdpr.engine.general import feasibility_status
 from random_robots_nd import random_robot_nd
 
 SPATIAL = ["fastkit_like", "four_bases_eight_cables", "fixed_cdpr_eight_cables"]

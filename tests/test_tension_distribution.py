@@ -10,7 +10,7 @@ from scipy.optimize import minimize_scalar
 import mcdpr
 from hand_cases import HAND_POSE, hand_robot
 from lp_oracle import lp_feasible
-from mcdpr.workspace import default_bounds
+from mcdpr.analysis.workspace import default_bounds
 from random_robots import random_poses, random_robot
 
 MOBILE = ["two_bases_four_cables", "two_bases_three_cables"]

@@ -11,18 +11,15 @@ The public names below are imported on first use, so that ``import mcdpr.cli`` (
 from __future__ import annotations
 
 from importlib import import_module
-from importlib.resources import files
-from pathlib import Path
 
 __version__ = "0.1.0"
 
 _PUBLIC = {
     "errors": ("McdprError", "PoseError", "RobotFileError"),
-    "evaluation": ("Evaluation", "Status", "evaluate"),
-    "margin": ("capacity_margin",),
-    "model": ("Base", "Cable", "Robot"),
-    "robot_file": ("load_robot", "robot_from_dict", "robot_json_schema"),
-    "statics": (
+    "status": ("Status",),
+    "model.robot": ("Base", "Cable", "Robot"),
+    "model.file": ("example_path", "load_robot", "robot_from_dict", "robot_json_schema"),
+    "statics.planar": (
         "is_stable",
         "tipping_constraints",
         "tipping_moments",
@@ -30,24 +27,30 @@ _PUBLIC = {
         "unit_vectors",
         "wrench_matrix",
     ),
-    "simulation": ("PoseSimulation", "TrajectorySimulation", "build_mjcf", "simulate_poses", "simulate_trajectory"),
-    "tension_distribution": ("TensionDistribution", "contact_forces", "distribute_tensions"),
-    "tensions": ("TensionSpace", "tension_space"),
-    "trajectory": ("TrajectoryAnalysis", "analyse_trajectory"),
-    "workspace": ("WorkspaceMap", "compute_workspace"),
-    "wrench_set": ("Hyperplanes", "WrenchSet", "compute_available_wrench_set", "hyperplanes", "tension_spaces"),
-    # n dimensions: spatial robots, rigid-body end-effectors, wheel slip (issue 5).
-    "platform": ("pose_columns", "rotation_matrix", "wrench_matrix_nd"),
-    "constraints": ("BaseConstraints", "base_constraints", "support_polygon"),
-    "wrench_set_nd": ("WrenchSetND", "compute_wrench_set_nd", "tension_spaces_nd"),
-    "evaluation_nd": ("evaluate_nd",),
-    "kernel_nd": ("feasibility_status",),
-    "workspace_nd": ("VolumeMap", "compute_planar_map", "compute_slice", "compute_volume_map"),
+    "statics.platform": ("pose_columns", "rotation_matrix", "wrench_matrix_nd"),
+    "statics.constraints": ("BaseConstraints", "base_constraints", "support_polygon"),
+    "sets.tensions": ("TensionSpace", "tension_space"),
+    "sets.wrench_set": ("WrenchSet", "WrenchSetND", "capacity_margin"),
+    "sets.planar": ("Hyperplanes", "compute_available_wrench_set", "hyperplanes", "tension_spaces"),
+    "sets.general": ("compute_wrench_set_nd", "tension_spaces_nd"),
+    "engine.general": ("feasibility_status",),
+    "analysis.evaluate": ("Evaluation", "evaluate", "evaluate_nd"),
+    "analysis.workspace": ("VolumeMap", "WorkspaceMap", "compute_planar_map", "compute_slice", "compute_volume_map",
+                           "compute_workspace"),
+    "analysis.trajectory": ("TrajectoryAnalysis", "analyse_trajectory"),
+    "analysis.tension_distribution": ("TensionDistribution", "contact_forces", "distribute_tensions"),
+    "sim.mujoco": ("PoseSimulation", "TrajectorySimulation", "build_mjcf", "simulate_poses", "simulate_trajectory"),
 }
+_SUBMODULES = {"plots": "viz.plots", "figures": "viz.figures"}
+"""Modules reachable as attributes, as the README documents (``mcdpr.viz.plots``)."""
 _MODULE_OF = {name: module for module, names in _PUBLIC.items() for name in names}
 
 
 def __getattr__(name: str):
+    if name in _SUBMODULES:
+        value = import_module(f".{_SUBMODULES[name]}", __name__)
+        globals()[name] = value
+        return value
     module = _MODULE_OF.get(name)
     if module is None:
         raise AttributeError(f"module 'mcdpr' has no attribute {name!r}")
@@ -60,16 +63,4 @@ def __dir__():
     return sorted(__all__)
 
 
-def example_path(name: str) -> Path:
-    """Path of a bundled example file, by name (``"two_bases_four_cables"``) or file name."""
-    folder = files("mcdpr") / "examples"
-    candidate = folder / (name if name.endswith((".yaml", ".json", ".csv")) else f"{name}.yaml")
-    if not candidate.is_file():
-        from .errors import McdprError
-
-        known = sorted(p.name for p in folder.iterdir() if p.name.endswith(".yaml"))
-        raise McdprError(f"no bundled example {name!r}; bundled: {', '.join(known)}")
-    return Path(str(candidate))
-
-
-__all__ = sorted([*_MODULE_OF, "example_path"])
+__all__ = sorted([*_MODULE_OF, *_SUBMODULES])

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import McdprError
+from mcdpr.errors import McdprError
 
 
 def check_output_path(path, suffixes: tuple[str, ...] | None = None) -> Path:

@@ -1,0 +1,215 @@
+"""Trajectories: status, margins, tensions and contact forces at every waypoint of a path.
+
+The paper validates its workspace with two trajectories of the prototype: inside the computed
+workspace both bases stay down; outside it a base tips. `analyse_trajectory` predicts this for
+any path before anything is built; `mcdpr.sim.mujoco.simulate_trajectory` replays it in MuJoCo.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mcdpr._files import finite_or_text, format_float
+from mcdpr.analysis.evaluate import Evaluation, evaluate
+from mcdpr.analysis.tension_distribution import TensionDistribution, distribute_tensions
+from mcdpr.errors import McdprError
+from mcdpr.model.robot import Robot
+from mcdpr.statics.planar import as_poses
+from mcdpr.status import Status
+
+
+@dataclass(frozen=True)
+class TrajectoryAnalysis:
+    """The prediction along a path of N waypoints.
+
+    Attributes
+    ----------
+    poses : ndarray, shape (N, 2)
+        Waypoints, m.
+    times : ndarray of shape (N,) or None
+        Waypoint times, s, when the path gives them.
+    evaluation : Evaluation
+        Margins and classes (`mcdpr.evaluate`).
+    stabilising : TensionDistribution
+        Tensions that keep every base down (`mcdpr.distribute_tensions`); feasible exactly
+        where the status is "feasible" (up to round-off at the boundary).
+    cable_limited : TensionDistribution
+        Tensions within the cable limits only (``tipping=False``): what the cables would have
+        to pull where no stabilising tensions exist; their contact forces show the lifting wheel.
+    """
+
+    poses: np.ndarray
+    times: np.ndarray | None
+    evaluation: Evaluation
+    stabilising: TensionDistribution
+    cable_limited: TensionDistribution
+
+    def __len__(self) -> int:
+        return len(self.poses)
+
+    @property
+    def status(self) -> np.ndarray:
+        return self.evaluation.status
+
+    @property
+    def tension_source(self) -> tuple[str, ...]:
+        """Per waypoint: "stabilising", "cable_limits" or "none" (the cables cannot hold it)."""
+        return tuple(
+            "stabilising" if s else ("cable_limits" if c else "none")
+            for s, c in zip(self.stabilising.feasible, self.cable_limited.feasible, strict=True)
+        )
+
+    @property
+    def tensions(self) -> np.ma.MaskedArray:
+        """Tensions per waypoint, N: stabilising where they exist, else cable-limit ones; masked
+        where the cables cannot hold the load. Shape (N, q)."""
+        use = self.stabilising.feasible[:, None]
+        return np.ma.where(use, self.stabilising.tensions, self.cable_limited.tensions)
+
+    @property
+    def contact_forces(self) -> np.ma.MaskedArray:
+        """Normal contact forces ``(N_l, N_r)`` per base at `tensions`, N; shape (N, p, 2)."""
+        use = self.stabilising.feasible[:, None, None]
+        return np.ma.where(use, self.stabilising.contact_forces, self.cable_limited.contact_forces)
+
+    @property
+    def first_tipping(self) -> int | None:
+        """Index of the first waypoint where a base would tip (status "tipping"), or None."""
+        hits = np.flatnonzero(self.status == Status.TIPPING)
+        return int(hits[0]) if len(hits) else None
+
+    @property
+    def first_not_feasible(self) -> int | None:
+        """Index of the first waypoint that is not "feasible" (tipping or infeasible), or None."""
+        hits = np.flatnonzero(self.status != Status.FEASIBLE)
+        return int(hits[0]) if len(hits) else None
+
+    @property
+    def reasons(self) -> tuple[str, ...]:
+        """Why no stabilising tensions exist at each waypoint ("" where they do)."""
+        return self.stabilising.reasons
+
+
+def analyse_trajectory(robot: Robot, path, *, times=None) -> TrajectoryAnalysis:
+    """Predict the status, margins, tensions and contact forces at every waypoint of ``path``.
+
+    Parameters
+    ----------
+    robot : Robot
+    path : array_like, shape (N, 2)
+        Waypoints of the end-effector, m.
+    times : array_like, shape (N,), optional
+        Times of the waypoints, s, increasing.
+
+    Returns
+    -------
+    TrajectoryAnalysis
+
+    Examples
+    --------
+    >>> import mcdpr
+    >>> robot = mcdpr.load_robot(mcdpr.example_path("two_bases_four_cables"))
+    >>> path = [[1.0, 0.2], [1.0, 0.4], [1.0, 0.6], [1.0, 0.8]]
+    >>> report = analyse_trajectory(robot, path)
+    >>> report.evaluation.status_labels.tolist(), report.first_tipping
+    (['feasible', 'feasible', 'tipping', 'tipping'], 2)
+    >>> report.tension_source
+    ('stabilising', 'stabilising', 'cable_limits', 'cable_limits')
+    """
+    P, _ = as_poses(robot, path)
+    if times is not None:
+        times = np.asarray(times, float).reshape(-1)
+        if len(times) != len(P) or not np.isfinite(times).all():
+            raise McdprError("times must be finite, one per waypoint")
+        if np.any(np.diff(times) <= 0):
+            raise McdprError("times must be increasing")
+    return TrajectoryAnalysis(
+        poses=P,
+        times=times,
+        evaluation=evaluate(robot, P),
+        stabilising=distribute_tensions(robot, P),
+        cable_limited=distribute_tensions(robot, P, tipping=False),
+    )
+
+
+def _cell(value) -> str:
+    return "" if value is np.ma.masked else format_float(float(value))
+
+
+def trajectory_table(robot: Robot, report: TrajectoryAnalysis) -> tuple[list[str], list[list[str]]]:
+    """Header and rows of the per-waypoint table (CSV): empty cells where nothing exists."""
+    header = ["index", "x", "y"] + (["t"] if report.times is not None else [])
+    header += ["status", "margin", "cable_margin", "tensions"]
+    header += [f"t_{c.name}" for c in robot.cables]
+    mobile = [j for j, b in enumerate(robot.bases) if not b.fixed]
+    header += [f"N_{robot.bases[j].name}_{side}" for j in mobile for side in ("left", "right")]
+    header += ["reason"]
+    ev = report.evaluation
+    tensions = report.tensions
+    forces = report.contact_forces
+    rows = []
+    for k in range(len(report)):
+        row = [str(k), format_float(report.poses[k, 0]), format_float(report.poses[k, 1])]
+        if report.times is not None:
+            row.append(format_float(report.times[k]))
+        row += [str(ev.status_labels[k]), format_float(ev.margin[k]), format_float(ev.cable_margin[k])]
+        row.append(report.tension_source[k])
+        row += [_cell(v) for v in tensions[k]]
+        row += [_cell(forces[k, j, side]) for j in mobile for side in (0, 1)]
+        row.append(report.reasons[k])
+        rows.append(row)
+    return header, rows
+
+
+def trajectory_csv(robot: Robot, report: TrajectoryAnalysis) -> str:
+    import csv
+    import io
+
+    header, rows = trajectory_table(robot, report)
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(header)
+    writer.writerows(rows)
+    return out.getvalue()
+
+
+def trajectory_json(robot: Robot, report: TrajectoryAnalysis) -> dict:
+    """A JSON-ready summary: per waypoint status, margins, tensions and contact forces."""
+
+    def value(x):
+        return None if x is np.ma.masked else float(x)
+
+    ev = report.evaluation
+    mobile = [j for j, b in enumerate(robot.bases) if not b.fixed]
+    waypoints = []
+    for k in range(len(report)):
+        waypoints.append(
+            {
+                "index": k,
+                "pose": report.poses[k].tolist(),
+                **({"t": float(report.times[k])} if report.times is not None else {}),
+                "status": str(ev.status_labels[k]),
+                "margin": finite_or_text(float(ev.margin[k])),
+                "cable_margin": finite_or_text(float(ev.cable_margin[k])),
+                "tensions_source": report.tension_source[k],
+                "tensions": {c.name: value(report.tensions[k, s]) for s, c in enumerate(robot.cables)},
+                "contact_forces": {
+                    robot.bases[j].name: {
+                        "left": value(report.contact_forces[k, j, 0]),
+                        "right": value(report.contact_forces[k, j, 1]),
+                    }
+                    for j in mobile
+                },
+                "reason": report.reasons[k],
+            }
+        )
+    return {
+        "robot": robot.name,
+        "waypoints_count": len(report),
+        "counts": ev.counts(),
+        "first_tipping": report.first_tipping,
+        "first_not_feasible": report.first_not_feasible,
+        "waypoints": waypoints,
+    }

@@ -1,0 +1,287 @@
+"""Wrench-feasible workspace maps: the class of every pose of a grid (Fig. 7b).
+
+Workspace maps of robots of any kind: 3-D maps (a class per voxel), slices, fixed orientations.
+
+The classes come from the exact batch kernel `mcdpr.engine.planar.general.feasibility_status` (feasible,
+slipping, tipping, infeasible; `mcdpr.analysis.evaluate` gives their order of precedence). Maps hold
+classes only: margins of 3-D and 6-D wrench sets are computed per pose by `mcdpr.evaluate`
+(hyperplane shifting), too slow for maps, so the ``margin`` and ``cable_margin`` of maps from this
+module are None (not computed).
+
+- Spatial robots: `compute_volume_map` classifies the voxel centres of a box at one platform
+  orientation ``(roll, pitch, yaw)``; `VolumeMap.slice_at` takes the horizontal slice nearest a
+  height, and `compute_slice` maps one height directly (a `WorkspaceMap` in ``x, y``).
+- Planar robots with a rigid body or with friction: `compute_planar_map` maps ``x, y`` at one
+  rotation θ (planar body), a `WorkspaceMap` like the planar engine's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from mcdpr.analysis.evaluate import EvaluationMethod, evaluate
+from mcdpr.engine.general import feasibility_status, pack_robot_nd
+from mcdpr.errors import McdprError
+from mcdpr.model.robot import Robot
+from mcdpr.status import REPORT_ORDER, Status, classify
+
+
+def class_summary(status: np.ndarray, cell_size: float, size_key: str, *, models_slip: bool) -> dict:
+    """Count, fraction and size (``size_key``: area or volume of ``cell_size`` per cell) of each class,
+    in `REPORT_ORDER`; ``slipping`` only for robots that model slip."""
+    counts = np.bincount(status.ravel(), minlength=len(Status))
+    return {
+        s.label: {
+            "cells": int(counts[s]),
+            "fraction": float(counts[s] / status.size),
+            size_key: float(counts[s] * cell_size),
+        }
+        for s in REPORT_ORDER
+        if s != Status.SLIPPING or models_slip
+    }
+
+
+@dataclass(frozen=True)
+class WorkspaceMap:
+    """Classes and margins on a regular grid of end-effector positions.
+
+    ``x`` (nx,) and ``y`` (ny,) are the cell centres, m, and ``extent`` their outer edges
+    ``(x_min, x_max, y_min, y_max)``; ``margin``, ``cable_margin`` (N) and
+    ``status`` (`Status` codes) have shape (ny, nx): row ``i`` is ``y[i]``. Maps of n-D robots
+    (`mcdpr.analysis.workspace`) hold classes only: their margins are None, not computed.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    extent: tuple[float, float, float, float]
+    margin: np.ndarray | None
+    cable_margin: np.ndarray | None
+    status: np.ndarray
+    models_slip: bool = False
+    """Whether the robot models wheel slip (then ``slipping`` is one of the classes)."""
+
+    @property
+    def cell_area(self) -> float:
+        return float(np.diff(self.extent[:2])[0] / len(self.x) * np.diff(self.extent[2:])[0] / len(self.y))
+
+    def summary(self) -> dict:
+        """Count, fraction and area (m²) of each class."""
+        return class_summary(self.status, self.cell_area, "area_m2", models_slip=self.models_slip)
+
+
+def default_bounds(robot: Robot) -> tuple[tuple[float, float], tuple[float, float]]:
+    """A region that holds every exit point: from the ground to 20 % above the highest one."""
+    points = np.vstack([robot.exit_points] + [b.contacts for b in robot.bases])
+    (x0, _), (x1, y1) = points.min(axis=0), points.max(axis=0)
+    ground = min(b.contacts[:, 1].min() for b in robot.bases)
+    height = y1 - ground
+    pad = 0.05 * (x1 - x0)
+    return (float(x0 - pad), float(x1 + pad)), (float(ground), float(ground + 1.2 * height))
+
+
+def compute_workspace(
+    robot: Robot,
+    *,
+    x_range: tuple[float, float] | None = None,
+    y_range: tuple[float, float] | None = None,
+    resolution: tuple[int, int] = (400, 300),
+    method: EvaluationMethod = "minkowski",
+    rows_per_chunk: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> WorkspaceMap:
+    """Classify a grid of ``resolution = (nx, ny)`` cell centres over ``x_range × y_range``.
+
+    The grid is evaluated in chunks of rows (bounded memory; ``progress(done, total)`` is called
+    after each), with the same engine as `evaluate`.
+    """
+    if not robot.is_planar_point:
+        # Planar bodies and planar robots with friction: classes by the exact n-D kernel (no
+        # margins); spatial robots have 3-D maps (`mcdpr.analysis.workspace.compute_volume_map`).
+        return compute_planar_map(robot, x_range=x_range, y_range=y_range, resolution=resolution, progress=progress)
+    default_x, default_y = default_bounds(robot)
+    x_range = default_x if x_range is None else x_range
+    y_range = default_y if y_range is None else y_range
+    nx, ny = (int(v) for v in resolution)
+    if nx < 1 or ny < 1:
+        raise McdprError(f"resolution must be at least 1 x 1 cells, got {nx} x {ny}")
+    for name, (lo, hi) in (("x range", x_range), ("y range", y_range)):
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+            raise McdprError(f"{name} must be two finite numbers, lower before upper, got {lo} {hi}")
+    x = x_range[0] + (np.arange(nx) + 0.5) * (x_range[1] - x_range[0]) / nx
+    y = y_range[0] + (np.arange(ny) + 0.5) * (y_range[1] - y_range[0]) / ny
+    margin = np.empty((ny, nx))
+    cable_margin = np.empty((ny, nx))
+    step = rows_per_chunk or max(1, 262_144 // nx)
+    for start in range(0, ny, step):
+        rows = y[start : start + step]
+        poses = np.empty((len(rows) * nx, 2))
+        poses[:, 0] = np.tile(x, len(rows))
+        poses[:, 1] = np.repeat(rows, nx)
+        ev = evaluate(robot, poses, method=method)
+        margin[start : start + len(rows)] = ev.margin.reshape(len(rows), nx)
+        cable_margin[start : start + len(rows)] = ev.cable_margin.reshape(len(rows), nx)
+        if progress is not None:
+            progress(min(ny, start + step) * nx, ny * nx)
+    return WorkspaceMap(
+        x, y, (*map(float, x_range), *map(float, y_range)), margin, cable_margin, classify(margin, cable_margin)
+    )
+
+
+def _centres(lo: float, hi: float, n: int) -> np.ndarray:
+    return lo + (np.arange(n) + 0.5) * (hi - lo) / n
+
+
+def _check_range(name, value):
+    lo, hi = value
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+        raise McdprError(f"{name} must be two finite numbers, lower before upper, got {lo} {hi}")
+
+
+def _orientation(robot: Robot, orientation) -> np.ndarray:
+    extra = robot.pose_dim - robot.dim
+    values = np.zeros(extra) if orientation is None else np.asarray(orientation, float).ravel()
+    if len(values) != extra:
+        raise McdprError(f"{robot.name}: the orientation has {extra} angle(s), got {len(values)}")
+    return values
+
+
+def default_bounds_nd(robot: Robot) -> list[tuple[float, float]]:
+    """A box around the exit points: their horizontal extent and from the ground to the highest."""
+    exits = robot.exit_points
+    lo, hi = exits.min(axis=0), exits.max(axis=0)
+    pad = 0.05 * (hi - lo).max()
+    bounds = [(float(lo[i] - pad), float(hi[i] + pad)) for i in range(robot.dim - 1)]
+    bounds.append((0.0, float(hi[-1] + pad)))
+    return bounds
+
+
+@dataclass(frozen=True)
+class VolumeMap:
+    """Classes on a regular 3-D grid of platform positions at one orientation.
+
+    ``x, y, z`` are the voxel centres (m), ``extent`` the outer edges
+    ``(x_min, x_max, y_min, y_max, z_min, z_max)``, ``status`` (`Status` codes) has shape
+    (nz, ny, nx), ``orientation`` the fixed angles of the platform (rad; empty for a point mass).
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+    extent: tuple[float, ...]
+    orientation: np.ndarray
+    status: np.ndarray
+    models_slip: bool = False
+
+    @property
+    def cell_volume(self) -> float:
+        e = self.extent
+        return float((e[1] - e[0]) / len(self.x) * (e[3] - e[2]) / len(self.y) * (e[5] - e[4]) / len(self.z))
+
+    def summary(self) -> dict:
+        """Count, fraction and volume (m³) of each class."""
+        return class_summary(self.status, self.cell_volume, "volume_m3", models_slip=self.models_slip)
+
+    def slice_at(self, z: float) -> WorkspaceMap:
+        """The horizontal slice of voxels nearest height ``z``, as a `WorkspaceMap` in ``x, y``."""
+        k = int(np.argmin(np.abs(self.z - z)))
+        status = self.status[k]
+        return WorkspaceMap(self.x, self.y, self.extent[:4], None, None, status, self.models_slip)
+
+
+def _classify_grid(robot, positions: np.ndarray, orientation: np.ndarray, packed) -> np.ndarray:
+    poses = np.hstack([positions, np.broadcast_to(orientation, (len(positions), len(orientation)))])
+    return feasibility_status(packed, poses, robot_for_lp=robot)
+
+
+def compute_volume_map(
+    robot: Robot,
+    *,
+    x_range: tuple[float, float] | None = None,
+    y_range: tuple[float, float] | None = None,
+    z_range: tuple[float, float] | None = None,
+    resolution: tuple[int, int, int] = (60, 40, 40),
+    orientation=None,
+    progress: Callable[[int, int], None] | None = None,
+) -> VolumeMap:
+    """Classify the voxel centres of ``x_range × y_range × z_range`` at a fixed orientation.
+
+    ``orientation`` is ``(roll, pitch, yaw)`` for a rigid body (default zeros), nothing for a
+    point mass. Evaluated one horizontal layer at a time (``progress(done, total)`` after each).
+    """
+    if robot.dim != 3:
+        raise McdprError(f"{robot.name}: 3-D maps are for spatial robots; use compute_workspace or compute_planar_map")
+    angles = _orientation(robot, orientation)
+    bounds = default_bounds_nd(robot)
+    ranges = [bounds[i] if r is None else tuple(r) for i, r in enumerate((x_range, y_range, z_range))]
+    for name, r in zip(("x range", "y range", "z range"), ranges, strict=True):
+        _check_range(name, r)
+    nx, ny, nz = (int(v) for v in resolution)
+    if min(nx, ny, nz) < 1:
+        raise McdprError(f"resolution must be at least 1 x 1 x 1 cells, got {nx} x {ny} x {nz}")
+    x, y, z = (_centres(*r, n) for r, n in zip(ranges, (nx, ny, nz), strict=True))
+    X, Y = np.meshgrid(x, y)
+    layer = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
+    packed = pack_robot_nd(robot)
+    status = np.empty((nz, ny, nx), dtype=np.int8)
+    for k, height in enumerate(z):
+        layer[:, 2] = height
+        status[k] = _classify_grid(robot, layer, angles, packed).reshape(ny, nx)
+        if progress is not None:
+            progress((k + 1) * nx * ny, nx * ny * nz)
+    extent = tuple(float(v) for r in ranges for v in r)
+    return VolumeMap(x, y, z, extent, angles, status, robot.has_friction)
+
+
+def compute_slice(
+    robot: Robot,
+    *,
+    z: float,
+    x_range: tuple[float, float] | None = None,
+    y_range: tuple[float, float] | None = None,
+    resolution: tuple[int, int] = (200, 150),
+    orientation=None,
+) -> WorkspaceMap:
+    """The classes of a horizontal slice of a spatial robot's workspace at height ``z``."""
+    nx, ny = resolution
+    vmap = compute_volume_map(
+        robot,
+        x_range=x_range,
+        y_range=y_range,
+        z_range=(z - 1e-6, z + 1e-6),
+        resolution=(nx, ny, 1),
+        orientation=orientation,
+    )
+    return vmap.slice_at(z)
+
+
+def compute_planar_map(
+    robot: Robot,
+    *,
+    x_range: tuple[float, float] | None = None,
+    y_range: tuple[float, float] | None = None,
+    resolution: tuple[int, int] = (400, 300),
+    orientation=None,
+    progress: Callable[[int, int], None] | None = None,
+) -> WorkspaceMap:
+    """Classes of a planar robot of any kind over ``x, y`` (a planar body at rotation θ)."""
+    if robot.dim != 2:
+        raise McdprError(f"{robot.name}: a planar map needs a planar robot; use compute_volume_map")
+    angles = _orientation(robot, orientation)
+    dx, dy = default_bounds(robot)
+    x_range = dx if x_range is None else tuple(x_range)
+    y_range = dy if y_range is None else tuple(y_range)
+    _check_range("x range", x_range)
+    _check_range("y range", y_range)
+    nx, ny = (int(v) for v in resolution)
+    if nx < 1 or ny < 1:
+        raise McdprError(f"resolution must be at least 1 x 1 cells, got {nx} x {ny}")
+    x, y = _centres(*x_range, nx), _centres(*y_range, ny)
+    X, Y = np.meshgrid(x, y)
+    status = _classify_grid(robot, np.column_stack([X.ravel(), Y.ravel()]), angles, pack_robot_nd(robot))
+    if progress is not None:
+        progress(nx * ny, nx * ny)
+    extent = (*map(float, x_range), *map(float, y_range))
+    return WorkspaceMap(x, y, extent, None, None, status.reshape(ny, nx), robot.has_friction)

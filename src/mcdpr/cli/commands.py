@@ -1,0 +1,595 @@
+"""The analysis commands: check, schema, aws, evaluate, workspace, figures, trajectory, simulate.
+
+Each ``cmd_*`` is a thin layer over one library function; heavy imports happen inside it, so
+``--help`` is instant.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from mcdpr.cli.common import finite, load_robot_arg, positive_int, progress_bar
+
+
+def cmd_schema(args) -> int:
+    from mcdpr._files import dumps_json
+    from mcdpr.model.file import robot_json_schema
+
+    sys.stdout.write(dumps_json(robot_json_schema()))
+    return 0
+
+
+def cmd_check(args) -> int:
+    robot = load_robot_arg(args.robot)
+    print(f"{args.robot}: valid robot file")
+    print(f"  name: {robot.name}")
+    if robot.source:
+        print(f"  source: {robot.source}")
+    kind = {"point": "point mass", "planar_body": "planar rigid body", "rigid_body": "6-DoF rigid body"}
+    print(
+        f"  end-effector: {kind[robot.end_effector_kind]} {robot.end_effector_mass:g} kg, "
+        f"gravity {robot.gravity:g} m/s^2"
+    )
+    if robot.wrench_dim > robot.dim:
+        from mcdpr.statics.platform import pose_columns
+
+        print(
+            f"  pose: {','.join(pose_columns(robot))}; characteristic length {robot.characteristic_length:g} m"
+        )
+    print(f"  required wrench set: {len(robot.required_wrench_set)} vertex(es) {robot.required_wrench_set.tolist()} N")
+    print(f"  {len(robot.bases)} bases, {robot.num_cables} cables:")
+    for base in robot.bases:
+        kind = "fixed" if base.fixed else f"mobile, {base.mass:g} kg, CoG {base.center_of_mass.tolist()}"
+        print(f"    {base.name} ({kind}); contacts {base.contacts.tolist()}")
+        for c in base.cables:
+            print(f"      {c.name}: exit point {c.exit_point.tolist()}, tension [{c.t_min:g}, {c.t_max:g}] N")
+    return 0
+
+
+def cmd_aws(args) -> int:
+    import numpy as np
+
+    from mcdpr._files import check_output_path, dumps_json, finite_or_text, wrench_set_json, write_figure, write_text
+    from mcdpr.sets.planar import compute_available_wrench_set, tension_spaces
+    from mcdpr.sets.wrench_set import capacity_margin
+    from mcdpr.statics.planar import as_poses
+
+    robot = load_robot_arg(args.robot)
+    if not robot.is_planar_point:
+        return aws_nd(robot, args)
+    for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.json, (".json",))):
+        if path:
+            check_output_path(path, suffixes)
+    pose = np.array(args.pose)
+    as_poses(robot, pose)
+    a1 = compute_available_wrench_set(robot, pose, tipping=False, method=args.method)
+    a2 = compute_available_wrench_set(robot, pose, tipping=True, method=args.method)
+    spaces = tension_spaces(robot, pose)
+    R = robot.required_wrench_set
+    m1, m2 = capacity_margin(a1, R), capacity_margin(a2, R)
+    print(f"{robot.name} at p = ({pose[0]:g}, {pose[1]:g}) m, method {args.method}")
+    for base, ts in zip(robot.bases, spaces, strict=True):
+        state = "empty: the base tips whatever the tensions" if ts.is_empty else f"{len(ts.vertices)} vertices"
+        print(f"  tension space of {base.name} ({', '.join(c.name for c in base.cables)}): {state}")
+        for v in ts.vertices:
+            print("    t = [" + ", ".join(f"{x:.6g}" for x in v) + "] N")
+    for name, ws, m in (("A_1 (cable limits)", a1, m1), ("A_2 (cable limits and tipping)", a2, m2)):
+        print(f"  {name}: {len(ws.vertices)} vertices, {len(ws.normals)} facets, capacity margin {m:.6g} N")
+        for n, d, label in zip(ws.normals, ws.offsets, ws.labels, strict=True):
+            print(f"    [{n[0]: .6f}, {n[1]: .6f}] . f <= {d:.6g}   {label}")
+    from mcdpr.status import classify
+
+    status = classify(np.array([m2]), np.array([m1]))[0]
+    from mcdpr.status import STATUS_LABELS
+
+    print(f"  status: {STATUS_LABELS[status]}")
+    if args.json:
+        data = {
+            "robot": robot.name,
+            "pose": pose.tolist(),
+            "method": args.method,
+            "required_wrench_set": R.tolist(),
+            "tension_spaces": [
+                {"base": b.name, "cables": [c.name for c in b.cables], "vertices": ts.vertices.tolist()}
+                for b, ts in zip(robot.bases, spaces, strict=True)
+            ],
+            "A1": wrench_set_json(a1),
+            "A2": wrench_set_json(a2),
+            "cable_margin": finite_or_text(m1),
+            "margin": finite_or_text(m2),
+            "status": str(STATUS_LABELS[status]),
+        }
+        write_text(args.json, dumps_json(data))
+    if args.output:
+        from mcdpr.viz.figures import figure_aws
+
+        write_figure(lambda: figure_aws(robot, pose, method=args.method), args.output)
+        print(f"  figure: {args.output}")
+    return 0
+
+
+def cmd_evaluate(args) -> int:
+    from mcdpr._files import check_output_path, format_float, read_points_csv, write_text
+    from mcdpr.analysis.evaluate import evaluate
+    from mcdpr.statics.platform import pose_columns
+
+    robot = load_robot_arg(args.robot)
+    check_output_path(args.output, (".csv",))
+    columns = pose_columns(robot)  # x,y | x,y,z | x,y,theta | x,y,z,roll,pitch,yaw
+    poses, _ = read_points_csv(args.poses, columns)
+    from mcdpr.errors import PoseError
+
+    try:
+        ev = evaluate(robot, poses, method=args.method)
+    except PoseError as error:
+        raise PoseError(f"{args.poses}: {error}") from None
+    lines = [",".join(columns) + ",margin,cable_margin,status"]
+    labels = ev.status_labels
+    for pose, m, c, s in zip(poses, ev.margin, ev.cable_margin, labels, strict=True):
+        lines.append(",".join(format_float(v) for v in pose) + f",{format_float(m)},{format_float(c)},{s}")
+    write_text(args.output, "\n".join(lines) + "\n")
+    counts = ev.counts()
+    print(f"{len(poses)} poses: " + ", ".join(f"{v} {k}" for k, v in counts.items()) + f" -> {args.output}")
+    return 0
+
+
+def cmd_workspace(args) -> int:
+    import numpy as np
+
+    from mcdpr._files import check_output_path, dumps_json, write_atomically, write_figure, write_text
+    from mcdpr.analysis.workspace import compute_workspace
+
+    robot = load_robot_arg(args.robot)
+    if not robot.is_planar_point:
+        return workspace_nd(robot, args, progress_bar("workspace"))
+    if len(args.resolution) != 2 or args.z_range or args.orientation:
+        from mcdpr.errors import McdprError
+
+        raise McdprError(
+            f"{args.robot}: a planar point-mass robot takes --resolution NX NY, no --z-range or --orientation"
+        )
+    for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.save, (".npz",)), (args.json, (".json",))):
+        if path:
+            check_output_path(path, suffixes)
+    nx, ny = args.resolution
+    start = time.perf_counter()
+    wmap = compute_workspace(
+        robot,
+        x_range=tuple(args.x_range) if args.x_range else None,
+        y_range=tuple(args.y_range) if args.y_range else None,
+        resolution=(nx, ny),
+        method=args.method,
+        progress=progress_bar("workspace"),
+    )
+    elapsed = time.perf_counter() - start
+    summary = wmap.summary()
+    x0, x1, y0, y1 = wmap.extent
+    print(f"{robot.name}: workspace on {nx} x {ny} grid, x in [{x0:g}, {x1:g}] m, y in [{y0:g}, {y1:g}] m")
+    print(f"  {'class':<12}{'cells':>10}{'fraction':>10}{'area (m^2)':>12}")
+    for label, row in summary.items():
+        print(f"  {label:<12}{row['cells']:>10}{row['fraction']:>10.4f}{row['area_m2']:>12.4f}")
+    print(f"  evaluated {nx * ny} poses in {elapsed:.3f} s ({nx * ny / elapsed:,.0f} poses/s, method {args.method})")
+    if args.save:
+        write_atomically(
+            args.save,
+            lambda tmp: np.savez_compressed(
+                open(tmp, "wb"),
+                x=wmap.x,
+                y=wmap.y,
+                status=wmap.status,
+                margin=wmap.margin,
+                cable_margin=wmap.cable_margin,
+                status_labels=np.array(["infeasible", "tipping", "feasible"]),
+            ),
+        )
+    if args.json:
+        data = {
+            "robot": robot.name,
+            "grid": [nx, ny],
+            "extent": [x0, x1, y0, y1],
+            "method": args.method,
+            "seconds": elapsed,
+            "classes": summary,
+        }
+        write_text(args.json, dumps_json(data))
+    if args.output:
+        from mcdpr.viz.figures import figure_7b
+
+        write_figure(lambda: figure_7b(robot, wmap), args.output)
+        print(f"  map: {args.output}")
+    return 0
+
+
+def cmd_figures(args) -> int:
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from mcdpr.errors import McdprError
+    from mcdpr.viz.figures import make_paper_figures
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise McdprError(f"{out}: exists and is not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    for path in make_paper_figures(out):
+        print(path)
+    return 0
+
+
+def _read_path(path):
+    """Waypoints (N, 2) and their times (or None) from a CSV with header x,y and optional t."""
+    from mcdpr._files import read_points_csv
+    from mcdpr.errors import McdprError
+
+    poses, extra = read_points_csv(path, ("x", "y"))
+    unknown = sorted(set(extra) - {"t"})
+    if unknown:
+        raise McdprError(f"{path}: line 1: unknown column {unknown[0]!r}; expected x,y and optionally t")
+    times = extra.get("t")
+    if times is not None and len(times) > 1 and (times[1:] <= times[:-1]).any():
+        k = int((times[1:] <= times[:-1]).argmax()) + 3
+        raise McdprError(f"{path}: line {k}, column t: times must be increasing")
+    return poses, times
+
+
+def _poses_in(robot, path, poses):
+    """Validate the poses of a file, naming the file in the error."""
+    from mcdpr.errors import PoseError
+    from mcdpr.statics.planar import as_poses
+
+    try:
+        as_poses(robot, poses)
+    except PoseError as error:
+        raise PoseError(f"{path}: {error}") from None
+
+
+def cmd_trajectory(args) -> int:
+    from mcdpr._files import check_output_path, dumps_json, write_figure, write_text
+    from mcdpr.analysis.trajectory import analyse_trajectory, trajectory_csv, trajectory_json
+
+    robot = load_robot_arg(args.robot)
+    for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.csv, (".csv",)), (args.json, (".json",))):
+        if path:
+            check_output_path(path, suffixes)
+    poses, times = _read_path(args.path)
+    _poses_in(robot, args.path, poses)
+    report = analyse_trajectory(robot, poses, times=times)
+    counts = report.evaluation.counts()
+    print(f"{robot.name}: {len(report)} waypoints: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
+    margin = report.evaluation.margin
+    k_min = int(margin.argmin())
+    print(f"  smallest margin {margin[k_min]:.6g} N at waypoint {k_min} ({poses[k_min, 0]:g}, {poses[k_min, 1]:g})")
+    forces = report.stabilising.contact_forces
+    if forces.count():
+        print(f"  smallest contact force with stabilising tensions: {forces.min():.6g} N")
+    first = report.first_tipping
+    if first is None:
+        print("  no waypoint where a base would tip")
+    else:
+        when = f", t = {times[first]:g} s" if times is not None else ""
+        print(f"  first waypoint where a base would tip: {first} ({poses[first, 0]:g}, {poses[first, 1]:g}){when}")
+        print(f"    {report.reasons[first]}")
+    other = report.first_not_feasible
+    if other is not None and other != first:
+        print(f"  first waypoint that is not feasible: {other} ({report.evaluation.status_labels[other]})")
+    if args.csv:
+        write_text(args.csv, trajectory_csv(robot, report))
+        print(f"  table: {args.csv}")
+    if args.json:
+        write_text(args.json, dumps_json(trajectory_json(robot, report)))
+        print(f"  json: {args.json}")
+    if args.output:
+        from mcdpr.viz.figures import figure_trajectory
+
+        write_figure(lambda: figure_trajectory(robot, report), args.output)
+        print(f"  figure: {args.output}")
+    return 0
+
+
+def cmd_simulate(args) -> int:
+    from mcdpr._files import check_output_path, format_float, read_points_csv, write_figure, write_text
+    from mcdpr.errors import McdprError
+    from mcdpr.sim.mujoco import simulate_poses, simulate_trajectory
+
+    robot = load_robot_arg(args.robot)
+    check_output_path(args.output, (".csv",))
+    if args.plot:
+        if not args.trajectory:
+            raise McdprError("--plot draws tilt against time along a path: use it with --trajectory")
+        check_output_path(args.plot, (".png", ".pdf", ".svg"))
+    timing = {"tilt_threshold_deg": args.tilt_threshold, "ramp_time": args.ramp_time}
+    if args.poses:
+        poses, _ = read_points_csv(args.poses, ("x", "y"))
+        _poses_in(robot, args.poses, poses)
+        result = simulate_poses(robot, poses, hold_time=args.hold_time, **timing)
+        times = None
+    else:
+        poses, times = _read_path(args.trajectory)
+        _poses_in(robot, args.trajectory, poses)
+        result = simulate_trajectory(robot, poses, times=times, **timing)
+    header = ["x", "y"] + (["t"] if args.trajectory else [])
+    header += ["status", "tipped", "max_tilt_deg", "margin", "tensions", "agrees"]
+    lines = [",".join(header)]
+    labels = result.status_labels
+    agree = {"feasible": 0, "tipping": 0}
+    disagree = {"feasible": 0, "tipping": 0}
+    for k in range(len(poses)):
+        label = str(labels[k])
+        tipped = bool(result.tipped[k])
+        if label == "infeasible":
+            agrees = ""
+        else:
+            ok = tipped == (label == "tipping")
+            (agree if ok else disagree)[label] += 1
+            agrees = "true" if ok else "false"
+        row = [format_float(poses[k, 0]), format_float(poses[k, 1])]
+        if args.trajectory:
+            row.append(format_float(result.waypoint_times[k]))
+        row += [label, "true" if tipped else "false", format_float(result.max_tilt_deg[k])]
+        row += [format_float(result.margin[k]), result.applied.source[k], agrees]
+        lines.append(",".join(row))
+    write_text(args.output, "\n".join(lines) + "\n")
+    print(
+        f"{robot.name}: simulated {len(poses)} {'waypoints' if args.trajectory else 'poses'} in MuJoCo; "
+        f"{int(result.tipped.sum())} with a base tipped (tilt > {args.tilt_threshold:g} deg or a lifted contact)"
+    )
+    for label in ("feasible", "tipping"):
+        total = agree[label] + disagree[label]
+        if total:
+            expect = "tipped" if label == "tipping" else "stayed down"
+            print(f"  predicted {label}: {total}, {agree[label]} {expect} as predicted, {disagree[label]} did not")
+    if args.trajectory:
+        first = result.first_tipped
+        if first is None:
+            print("  no base tipped along the path")
+        else:
+            print(
+                f"  first waypoint with a base tipped in simulation: {first} ({poses[first, 0]:g}, {poses[first, 1]:g})"
+            )
+    print(f"  table: {args.output}")
+    if args.plot:
+        from mcdpr.viz.plots import plot_tilt
+
+        def tilt_figure():
+            import matplotlib.pyplot as plt
+
+            fig, ax = plt.subplots(figsize=(7, 3.4))
+            plot_tilt(result, ax=ax, tilt_threshold_deg=args.tilt_threshold)
+            fig.tight_layout()
+            return fig
+
+        write_figure(tilt_figure, args.plot)
+        print(f"  plot: {args.plot}")
+    return 0
+
+
+
+def aws_nd(robot, args) -> int:
+    import numpy as np
+
+    from mcdpr._files import check_output_path, dumps_json, finite_or_text, wrench_set_json, write_figure, write_text
+    from mcdpr.errors import McdprError
+    from mcdpr.sets.general import compute_wrench_set_nd, tension_spaces_nd
+    from mcdpr.sets.wrench_set import capacity_margin
+    from mcdpr.statics.platform import cable_directions, pose_columns
+    from mcdpr.status import STATUS_LABELS, classify_nd
+
+    for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.json, (".json",))):
+        if path:
+            check_output_path(path, suffixes)
+    columns = pose_columns(robot)
+    if len(args.pose) != len(columns):
+        raise McdprError(
+            f"--pose: {robot.name} needs {len(columns)} values ({' '.join(columns)}), got {len(args.pose)}"
+        )
+    pose = np.array(args.pose, float)
+    cable_directions(robot, pose)
+    R = robot.required_wrench_set
+    sets = {
+        "A1": ("A_1 (cable limits)", compute_wrench_set_nd(robot, pose, tipping=False, method=args.method)),
+        "A2": ("A_2 (cable limits, tipping, slip)", compute_wrench_set_nd(robot, pose, method=args.method)),
+    }
+    if robot.has_friction:
+        a_tip = compute_wrench_set_nd(robot, pose, tipping=True, friction=False, method=args.method)
+        sets["A_tipping"] = ("A with tipping, no slip", a_tip)
+    margins = {key: capacity_margin(ws, R) for key, (_, ws) in sets.items()}
+    spaces = tension_spaces_nd(robot, pose)
+    status = classify_nd(
+        np.array([margins["A2"]]), np.array([margins["A1"]]), np.array([margins.get("A_tipping", margins["A2"])])
+    )[0]
+    coords = ", ".join(f"{c} = {v:g}" for c, v in zip(columns, pose, strict=True))
+    print(f"{robot.name} at {coords}, method {args.method}, wrench dimension {robot.wrench_dim}")
+    if robot.wrench_dim > robot.dim:
+        print(f"  moments about the reference point; characteristic length L = {robot.characteristic_length:g} m")
+    for base, ts in zip(robot.bases, spaces, strict=True):
+        state = "empty: the base tips or slips whatever the tensions" if ts.is_empty else f"{len(ts.vertices)} vertices"
+        print(f"  tension space of {base.name} ({', '.join(c.name for c in base.cables)}): {state}")
+    for key, (name, ws) in sets.items():
+        constrained = sum(1 for label in ws.labels if label != "cables")
+        print(
+            f"  {name}: dimension {ws.dimension}, {len(ws.vertices)} vertices, {len(ws.normals)} facets "
+            f"({constrained} depend on a base constraint), capacity margin {margins[key]:.6g} N"
+        )
+    print(f"  status: {STATUS_LABELS[status]}")
+    if args.json:
+        data = {
+            "robot": robot.name,
+            "pose": pose.tolist(),
+            "pose_columns": list(columns),
+            "method": args.method,
+            "characteristic_length": robot.characteristic_length,
+            "required_wrench_set": R.tolist(),
+            "tension_spaces": [
+                {"base": b.name, "cables": [c.name for c in b.cables], "vertices": ts.vertices.tolist()}
+                for b, ts in zip(robot.bases, spaces, strict=True)
+            ],
+            **{key: wrench_set_json(ws) for key, (_, ws) in sets.items()},
+            "cable_margin": finite_or_text(margins["A1"]),
+            "margin": finite_or_text(margins["A2"]),
+            "status": str(STATUS_LABELS[status]),
+        }
+        write_text(args.json, dumps_json(data))
+    if args.output:
+        from mcdpr.viz.figures import figure_wrench_sets_3d
+
+        write_figure(lambda: figure_wrench_sets_3d(robot, pose, method=args.method), args.output)
+        print(f"  figure: {args.output}")
+    return 0
+
+
+def workspace_nd(robot, args, progress) -> int:
+    import numpy as np
+
+    from mcdpr._files import check_output_path, dumps_json, write_atomically, write_figure, write_text
+    from mcdpr.analysis.workspace import compute_planar_map, compute_volume_map
+    from mcdpr.errors import McdprError
+
+    for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.save, (".npz",)), (args.json, (".json",))):
+        if path:
+            check_output_path(path, suffixes)
+    spatial = robot.dim == 3
+    resolution = tuple(args.resolution)
+    if spatial and len(resolution) == 2:
+        resolution = (*resolution, 30)
+    if len(resolution) != (3 if spatial else 2):
+        raise McdprError(f"--resolution: give {'NX NY [NZ]' if spatial else 'NX NY'}, got {len(resolution)} values")
+    if getattr(args, "z_range", None) and not spatial:
+        raise McdprError("--z-range: only for spatial robots")
+    start = time.perf_counter()
+    common = {
+        "x_range": tuple(args.x_range) if args.x_range else None,
+        "y_range": tuple(args.y_range) if args.y_range else None,
+        "resolution": resolution,
+        "orientation": args.orientation,
+        "progress": progress,
+    }
+    if spatial:
+        wmap = compute_volume_map(robot, z_range=tuple(args.z_range) if args.z_range else None, **common)
+    else:
+        wmap = compute_planar_map(robot, **common)
+    elapsed = time.perf_counter() - start
+    summary = wmap.summary()
+    total = wmap.status.size
+    e = wmap.extent
+    box = f"x in [{e[0]:g}, {e[1]:g}] m, y in [{e[2]:g}, {e[3]:g}] m" + (
+        f", z in [{e[4]:g}, {e[5]:g}] m" if spatial else ""
+    )
+    grid = " x ".join(str(v) for v in resolution)
+    angles = np.zeros(0) if args.orientation is None else np.asarray(args.orientation)
+    print(
+        f"{robot.name}: workspace on {grid} grid, {box}"
+        + (f", orientation {angles.tolist()} rad" if len(angles) else "")
+    )
+    unit = "volume (m^3)" if spatial else "area (m^2)"
+    key = "volume_m3" if spatial else "area_m2"
+    print(f"  {'class':<12}{'cells':>10}{'fraction':>10}{unit:>14}")
+    for label, row in summary.items():
+        print(f"  {label:<12}{row['cells']:>10}{row['fraction']:>10.4f}{row[key]:>14.4f}")
+    print(f"  classified {total} poses in {elapsed:.3f} s ({total / elapsed:,.0f} poses/s, exact kernel)")
+    if args.save:
+        arrays = {"x": wmap.x, "y": wmap.y, "status": wmap.status}
+        if spatial:
+            arrays["z"] = wmap.z
+        arrays["status_labels"] = np.array(["infeasible", "tipping", "feasible", "slipping"])
+        write_atomically(args.save, lambda tmp: np.savez_compressed(open(tmp, "wb"), **arrays))
+    if args.json:
+        data = {
+            "robot": robot.name,
+            "grid": list(resolution),
+            "extent": list(e),
+            "orientation": angles.tolist(),
+            "seconds": elapsed,
+            "classes": summary,
+        }
+        write_text(args.json, dumps_json(data))
+    if args.output:
+        if spatial:
+            from mcdpr.viz.figures import figure_volume_slices as figure_map
+        else:
+            from mcdpr.viz.figures import figure_7b as figure_map
+
+        write_figure(lambda: figure_map(robot, wmap), args.output)
+        print(f"  map: {args.output}")
+    sys.stdout.flush()
+    return 0
+
+
+
+
+def register(sub) -> None:
+    """Add the analysis commands to the subparsers ``sub``."""
+    p = sub.add_parser("check", help="validate a robot file and say what it describes")
+    p.add_argument("robot", help="robot file (YAML or JSON)")
+    p.set_defaults(run=cmd_check)
+
+    p = sub.add_parser("schema", help="print the JSON Schema of robot files")
+    p.set_defaults(run=cmd_schema)
+
+    p = sub.add_parser("aws", help="tension spaces, A_1 and A_2 and the capacity margin at one pose")
+    p.add_argument("robot")
+    p.add_argument(
+        "--pose",
+        nargs="+",
+        type=finite,
+        required=True,
+        metavar="COORD",
+        help="end-effector pose: x y (planar point), x y theta (planar body), x y z (spatial point) or "
+        "x y z roll pitch yaw (rigid body); m and rad",
+    )
+    p.add_argument("--method", choices=("hsm", "hull"), default="hsm")
+    p.add_argument("-o", "--output", help="figure (.png, .pdf or .svg)")
+    p.add_argument("--json", help="vertices, facets and margins as JSON")
+    p.set_defaults(run=cmd_aws)
+
+    p = sub.add_parser("evaluate", help="margins and class of each pose of a CSV file")
+    p.add_argument("robot")
+    p.add_argument("--poses", required=True, help="CSV with header x,y")
+    p.add_argument("-o", "--output", required=True, help="CSV out: x,y,margin,cable_margin,status")
+    p.add_argument("--method", choices=("minkowski", "hsm", "hull"), default="minkowski")
+    p.set_defaults(run=cmd_evaluate)
+
+    p = sub.add_parser("workspace", help="wrench-feasible workspace map in three classes (Fig. 7b)")
+    p.add_argument("robot")
+    p.add_argument("-o", "--output", help="map picture (.png, .pdf or .svg)")
+    p.add_argument(
+        "--resolution", nargs="+", type=positive_int, default=(500, 300), metavar="N",
+        help="cells: NX NY (planar), NX NY [NZ] (spatial; NZ defaults to 30)",
+    )
+    p.add_argument("--x-range", nargs=2, type=finite, metavar=("XMIN", "XMAX"))
+    p.add_argument("--y-range", nargs=2, type=finite, metavar=("YMIN", "YMAX"))
+    p.add_argument("--z-range", nargs=2, type=finite, metavar=("ZMIN", "ZMAX"), help="spatial robots only")
+    p.add_argument(
+        "--orientation", nargs="+", type=finite, metavar="ANGLE",
+        help="fixed platform orientation, rad: theta (planar body) or roll pitch yaw (rigid body)",
+    )
+    p.add_argument("--method", choices=("minkowski", "hsm", "hull"), default="minkowski")
+    p.add_argument("--save", help="raw map as .npz (x, y, status, margin, cable_margin)")
+    p.add_argument("--json", help="summary as JSON")
+    p.set_defaults(run=cmd_workspace)
+
+    p = sub.add_parser("figures", help="draw the paper's kinds of figures for the bundled robots")
+    p.add_argument("--out", required=True, help="folder for the figures")
+    p.set_defaults(run=cmd_figures)
+
+    p = sub.add_parser("trajectory", help="status, margins, tensions and contact forces along a path")
+    p.add_argument("robot")
+    p.add_argument("path", help="CSV with header x,y (and optionally t, s)")
+    p.add_argument("-o", "--output", help="figure: path over the workspace map, tension and contact-force profiles")
+    p.add_argument("--csv", help="per-waypoint table as CSV")
+    p.add_argument("--json", help="per-waypoint results as JSON")
+    p.set_defaults(run=cmd_trajectory)
+
+    p = sub.add_parser("simulate", help="check the tipping prediction in MuJoCo (needs mcdpr[sim])")
+    p.add_argument("robot")
+    source = p.add_mutually_exclusive_group(required=True)
+    source.add_argument("--poses", help="CSV with header x,y: each pose simulated on its own")
+    source.add_argument("--trajectory", help="CSV with header x,y (and optionally t, s): one run along the path")
+    p.add_argument("-o", "--output", required=True, help="CSV out: x,y,status,tipped,max_tilt_deg,...")
+    p.add_argument("--plot", help="tilt against time along the trajectory (.png, .pdf or .svg)")
+    p.add_argument("--hold-time", type=finite, default=0.4, help="seconds the tensions are held per pose")
+    p.add_argument("--ramp-time", type=finite, default=0.1, help="seconds of the tensions' ramp from zero")
+    p.add_argument("--tilt-threshold", type=finite, default=1.0, help="degrees of tilt that count as tipped")
+    p.set_defaults(run=cmd_simulate)

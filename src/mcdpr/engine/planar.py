@@ -1,0 +1,720 @@
+"""The batch engine: capacity margins of ``A_1`` and ``A_2`` for many poses at once.
+
+It uses the structure of the design notes (section 3) instead of the paper's tension-space
+vertex product: base j contributes the set ``F_j = Z_j ∩ H_rj ∩ H_lj`` of forces its cables can
+apply, a zonotope (the image of its tension box) clipped by its two tipping half-planes, and
+``A_2 = F_1 ⊕ … ⊕ F_p`` (``A_1`` the sum of the unclipped zonotopes). The facets of a Minkowski
+sum of polygons have the facet normals of the summands (the edges of the F_j longer than the
+tolerance), and its support values add: ``h_A(e) = Σ_j h_Fj(e)``. No tension-space vertex product
+(eq. 25) and no convex hull are formed.
+
+The support values in the facet normals are computed in one of two exact ways, chosen by size:
+
+- ``"direct"`` (robots with at most `DIRECT_MAX_CABLES` cables): ``h_Fj(e) = max_v e · v`` over
+  the few vertices of each F_j; quadratic in the number of cables but branch-free and fastest
+  for small robots (a few hundred flops per pose for two bases with two cables each);
+- ``"sorted"`` (larger robots): the boundary of the Minkowski sum is walked once along all the
+  summands' edges sorted by angle (a merge of the p sorted runs), so the cost grows linearly
+  with the number of cables (times ``log p`` for the merge).
+
+Both give the same numbers to rounding; tests check them against each other and against the
+per-pose routes. The per-pose work is a compiled numba kernel (``cache=True``: compiled once per
+machine and Python version, then loaded from ``__pycache__``) run in parallel over chunks of
+poses, each chunk with its own small scratch buffers; memory beyond the outputs is O(1) per thread.
+
+`capacity_margin` gives the same numbers, on the polygons of `compute_available_wrench_set`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numba
+import numpy as np
+
+from mcdpr.model.robot import Robot
+from mcdpr.sets.planar import RELATIVE_TOLERANCE
+from mcdpr.statics.planar import CONTACT_TOLERANCE, EXIT_POINT_TOLERANCE, weight_moments
+
+
+@dataclass(frozen=True)
+class PackedRobot:
+    """A robot as the flat arrays the kernel reads (cables grouped by base, in `W`'s order)."""
+
+    exits: np.ndarray  # (q, 2)
+    t_min: np.ndarray  # (q,)
+    t_max: np.ndarray  # (q,)
+    cable_start: np.ndarray  # (p + 1,) cables of base j are cable_start[j]:cable_start[j + 1]
+    mobile: np.ndarray  # (p,) bool
+    left: np.ndarray  # (p, 2) left contact
+    right: np.ndarray  # (p, 2) right contact
+    weight_moment: np.ndarray  # (p, 2) G about the left and right contacts
+    required: np.ndarray  # (m, 2) vertices of R
+    tolerance: float
+    max_cables: int
+
+
+def pack_robot(robot: Robot) -> PackedRobot:
+    t_min, t_max = robot.tension_limits
+    counts = [len(b.cables) for b in robot.bases]
+    return PackedRobot(
+        exits=np.ascontiguousarray(robot.exit_points, dtype=np.float64),
+        t_min=t_min.astype(np.float64),
+        t_max=t_max.astype(np.float64),
+        cable_start=np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
+        mobile=np.array([not b.fixed for b in robot.bases]),
+        left=np.array([b.left_contact for b in robot.bases], dtype=np.float64),
+        right=np.array([b.right_contact for b in robot.bases], dtype=np.float64),
+        weight_moment=weight_moments(robot),
+        required=np.ascontiguousarray(robot.required_wrench_set, dtype=np.float64),
+        tolerance=RELATIVE_TOLERANCE * robot.force_scale,
+        max_cables=max(max(counts), 1),
+    )
+
+
+_JIT = {"cache": True, "error_model": "numpy"}
+
+
+@numba.njit(inline="always", **_JIT)
+def _edge_key(dx, dy):
+    """A pseudo-angle of the direction (dx, dy) ≠ 0: in [0, 4), increasing with its angle from +x."""
+    c = dx / (abs(dx) + abs(dy))
+    return 1.0 - c if dy >= 0.0 else 3.0 + c
+
+
+@numba.njit(inline="always", **_JIT)
+def _clip(polys, j, n, ax, ay, b, out):
+    """Sutherland-Hodgman: the part of the convex polygon ``polys[j, :n]`` with
+    ``ax x + ay y ≤ b`` (written back into it); returns the new vertex count."""
+    m = 0
+    for i in range(n):
+        k = i - 1 if i > 0 else n - 1
+        cx, cy = polys[j, i, 0], polys[j, i, 1]
+        px, py = polys[j, k, 0], polys[j, k, 1]
+        fc = ax * cx + ay * cy - b
+        fp = ax * px + ay * py - b
+        if fc <= 0.0:
+            if fp > 0.0:
+                s = fp / (fp - fc)
+                out[m, 0] = px + s * (cx - px)
+                out[m, 1] = py + s * (cy - py)
+                m += 1
+            out[m, 0] = cx
+            out[m, 1] = cy
+            m += 1
+        elif fp <= 0.0:
+            s = fp / (fp - fc)
+            out[m, 0] = px + s * (cx - px)
+            out[m, 1] = py + s * (cy - py)
+            m += 1
+    for i in range(m):
+        polys[j, i, 0] = out[i, 0]
+        polys[j, i, 1] = out[i, 1]
+    return m
+
+
+@numba.njit(inline="always", **_JIT)
+def _sort_by_key(key, order, spare, runs, m):
+    """Sort ``order[:m]`` by ``key[order]`` in place: a natural merge sort, correct for any input.
+
+    The edges of each summand, counter-clockwise from its lowest vertex, are one ascending run,
+    so p summands cost about ``log2(p)`` passes over the edges.
+    """
+    nr = 0
+    runs[0] = 0
+    for i in range(1, m):
+        if key[order[i]] < key[order[i - 1]]:
+            nr += 1
+            runs[nr] = i
+    nr += 1
+    runs[nr] = m
+    while nr > 1:
+        # Merge the runs order[runs[r]:runs[r + 1]] pairwise into spare, then copy back.
+        w = 0
+        for r in range(0, nr - 1, 2):
+            lo = runs[r]
+            mid = runs[r + 1]
+            hi = runs[r + 2]
+            a = lo
+            b = mid
+            for o in range(lo, hi):
+                take_b = a >= mid or (b < hi and key[order[b]] < key[order[a]])
+                if take_b:
+                    spare[o] = order[b]
+                    b += 1
+                else:
+                    spare[o] = order[a]
+                    a += 1
+            runs[w] = lo
+            w += 1
+        if nr % 2 == 1:
+            runs[w] = runs[nr - 1]
+            w += 1
+            for o in range(runs[nr - 1], m):
+                spare[o] = order[o]
+        runs[w] = m
+        nr = w
+        for i in range(m):
+            order[i] = spare[i]
+
+
+@numba.njit(inline="always", **_JIT)
+def _support(polys, nv, ex, ey):
+    """Support value of the Minkowski sum of the polygons in direction (ex, ey)."""
+    h = 0.0
+    for j in range(nv.shape[0]):
+        best = -math.inf
+        for i in range(nv[j]):
+            best = max(best, ex * polys[j, i, 0] + ey * polys[j, i, 1])
+        h += best
+    return h
+
+
+@numba.njit(**_JIT)
+def _flat_margin(polys, nv, required, tol, have_dir, e0x, e0y):
+    """The margin when the sum of the polygons is a point or a segment (with normal ``e0``):
+    minus the Euclidean distance of the farthest vertex of R, 0 within ``tol``."""
+    if have_dir:
+        tx, ty = -e0y, e0x
+        hn = _support(polys, nv, e0x, e0y)
+        hi = _support(polys, nv, tx, ty)
+        lo = -_support(polys, nv, -tx, -ty)
+    else:
+        # A point: the sum of one vertex of each summand, seen along the axes.
+        e0x, e0y = 0.0, 1.0
+        tx, ty = 1.0, 0.0
+        hn = 0.0
+        hi = 0.0
+        for j in range(nv.shape[0]):
+            hi += polys[j, 0, 0]
+            hn += polys[j, 0, 1]
+        lo = hi
+    worst = 0.0
+    for r in range(required.shape[0]):
+        normal = e0x * required[r, 0] + e0y * required[r, 1] - hn
+        along = tx * required[r, 0] + ty * required[r, 1]
+        excess = max(0.0, lo - along, along - hi)
+        worst = max(worst, math.sqrt(normal * normal + excess * excess))
+    return 0.0 if worst <= tol else -worst
+
+
+@numba.njit(inline="always", **_JIT)
+def _tipping_normal(px, py, cx, cy, sign):
+    """``a`` of the tipping half-plane ``a · f_j ≤ ±G`` about contact ``c``: ``sign E (p − c)``
+    (sign +1 for the right contact, -1 for the left), zero on the contact (`CONTACT_TOLERANCE`)."""
+    rx = px - cx
+    ry = py - cy
+    # Squares that overflow are far from the contact, squares that underflow are on it.
+    if rx * rx + ry * ry <= CONTACT_TOLERANCE * CONTACT_TOLERANCE:  # a compile-time constant
+        return 0.0, 0.0
+    return -sign * ry, sign * rx
+
+
+@numba.njit(inline="always", **_JIT)
+def _zonotope_polygon(j, k, corner, gx, gy, polys, nv):
+    """Vertices of base j's zonotope, counter-clockwise from its lowest vertex ``corner[j]``."""
+    polys[j, 0, 0] = corner[j, 0]
+    polys[j, 0, 1] = corner[j, 1]
+    for i in range(1, 2 * k):
+        g = i - 1 if i <= k else i - 1 - k
+        sign = 1.0 if i <= k else -1.0
+        polys[j, i, 0] = polys[j, i - 1, 0] + sign * gx[j, g]
+        polys[j, i, 1] = polys[j, i - 1, 1] + sign * gy[j, g]
+    nv[j] = 2 * k if k > 0 else 1
+
+
+@numba.njit(inline="always", **_JIT)
+def _add_zonotope_edges(j, k, gx, gy, gn, gkey, gok, edx, edy, enx, eny, eok, key, order, m):
+    """Append the 2k edges of base j's zonotope, from its lowest vertex; returns the new count."""
+    for sign in (1.0, -1.0):
+        for i in range(k):
+            edx[m] = sign * gx[j, i]
+            edy[m] = sign * gy[j, i]
+            enx[m] = sign * gn[j, i, 0]
+            eny[m] = sign * gn[j, i, 1]
+            eok[m] = gok[j, i]
+            key[m] = gkey[j, i] + (0.0 if sign > 0.0 else 2.0)
+            order[m] = m
+            m += 1
+    return m
+
+
+@numba.njit(inline="always", **_JIT)
+def _add_polygon_edges(polys, j, n, tol, edx, edy, enx, eny, eok, key, order, m):
+    """Append the edges of the convex polygon ``polys[j, :n]``, counter-clockwise from its lowest
+    (then leftmost) vertex, which is returned with the new count."""
+    b = 0
+    for i in range(1, n):
+        y = polys[j, i, 1]
+        yb = polys[j, b, 1]
+        b = i if (y < yb or (y == yb and polys[j, i, 0] < polys[j, b, 0])) else b
+    if n < 2:
+        return polys[j, b, 0], polys[j, b, 1], m
+    for t in range(n):
+        i = b + t
+        i = i - n if i >= n else i
+        k = i + 1 if i + 1 < n else 0
+        dx = polys[j, k, 0] - polys[j, i, 0]
+        dy = polys[j, k, 1] - polys[j, i, 1]
+        if dx == 0.0 and dy == 0.0:
+            continue
+        length = math.sqrt(dx * dx + dy * dy)
+        edx[m] = dx
+        edy[m] = dy
+        enx[m] = dy / length
+        eny[m] = -dx / length
+        eok[m] = length > tol
+        key[m] = _edge_key(dx, dy)
+        order[m] = m
+        m += 1
+    return polys[j, b, 0], polys[j, b, 1], m
+
+
+@numba.njit(inline="always", **_JIT)
+def _walk_margin(sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required, tol):
+    """Walk the boundary of a Minkowski sum from ``(sx, sy)`` (the sum of the summands' lowest
+    vertices) along all the summands' edges sorted by angle. At the start of each edge longer
+    than the tolerance, the support value in its outward normal ``e`` is ``h(e) = e · (x, y)``,
+    and the margin is ``min_e min_r (h(e) − e · r)``.
+
+    Returns ``(margin, full, have_dir, e0x, e0y)``: ``full`` when two of those normals are not
+    parallel and the sum is wider than ``tol`` (it has an interior), else ``e0`` is the normal
+    across the segment (if any) for `_flat_margin`.
+    """
+    _sort_by_key(key, order, spare, runs, m)
+    twice_area = 0.0
+    perimeter = 0.0
+    best = math.inf
+    have_dir = False
+    full = False
+    e0x = 0.0
+    e0y = 0.0
+    x = sx
+    y = sy
+    for t in range(m):
+        s = order[t]
+        if eok[s]:
+            ex = enx[s]
+            ey = eny[s]
+            if not have_dir:
+                have_dir = True
+                e0x, e0y = ex, ey
+            elif not full and abs(ex * e0y - ey * e0x) > 1e-12:
+                full = True
+            h = ex * x + ey * y
+            for r in range(required.shape[0]):
+                best = min(best, h - (ex * required[r, 0] + ey * required[r, 1]))
+        twice_area += x * edy[s] - y * edx[s]
+        perimeter += math.sqrt(edx[s] * edx[s] + edy[s] * edy[s])
+        x += edx[s]
+        y += edy[s]
+    if full and 0.5 * twice_area <= tol * perimeter:
+        # Possibly thinner than the tolerance (area <= width x perimeter / 2): measure the width
+        # across every edge normal over the walked vertices, as `mcdpr.sets.polygon.clean_cycle` does.
+        thinnest = math.inf
+        for a in range(m):
+            if not eok[order[a]]:
+                continue
+            ex = enx[order[a]]
+            ey = eny[order[a]]
+            hi = -math.inf
+            lo = math.inf
+            x = sx
+            y = sy
+            for t in range(m):
+                v = ex * x + ey * y
+                hi = max(hi, v)
+                lo = min(lo, v)
+                x += edx[order[t]]
+                y += edy[order[t]]
+            if hi - lo < thinnest:
+                thinnest, wx, wy = hi - lo, ex, ey
+        if thinnest <= tol:
+            full, e0x, e0y = False, wx, wy
+    return best, full, have_dir, e0x, e0y
+
+
+@numba.njit(inline="always", **_JIT)
+def _zonotope_margin(sx, sy, count, gx, gy, m, enx, eny, eok, required, tol):
+    """`_direct_margin` for a sum of zonotopes (A_1), from their generators: with ``(sx, sy)`` the
+    sum of the lowest vertices and every generator in the upper half-plane, the support value is
+    ``h(e) = e · s + Σ_g max(0, e · g)`` and the width across ``e`` is ``Σ_g |e · g|``: one dot
+    product per cable instead of one per vertex."""
+    thinnest = math.inf
+    wx = 0.0
+    wy = 0.0
+    best = math.inf
+    have_dir = False
+    full = False
+    e0x = 0.0
+    e0y = 0.0
+    for s in range(m):
+        if eok[s]:
+            ex = enx[s]
+            ey = eny[s]
+            if not have_dir:
+                have_dir = True
+                e0x, e0y = ex, ey
+            elif not full and abs(ex * e0y - ey * e0x) > 1e-12:
+                full = True
+            h = ex * sx + ey * sy
+            width = 0.0
+            for j in range(count.shape[0]):
+                for i in range(count[j]):
+                    v = ex * gx[j, i] + ey * gy[j, i]
+                    h += max(0.0, v)
+                    width += abs(v)
+            if width < thinnest:
+                thinnest, wx, wy = width, ex, ey
+            for r in range(required.shape[0]):
+                best = min(best, h - (ex * required[r, 0] + ey * required[r, 1]))
+    if full and thinnest <= tol:
+        full, e0x, e0y = False, wx, wy
+    return best, full, have_dir, e0x, e0y
+
+
+@numba.njit(inline="always", **_JIT)
+def _direct_margin(polys, nv, required, tol):
+    """`_walk_margin` for few edges: for each edge of each summand ``F_j0`` (longer than ``tol``),
+    with outward normal ``e``, the support value of the sum directly, ``h(e) = e · v_edge +
+    Σ_{j ≠ j0} max_v e · v`` (the edge lies on its own polygon's support line; no sort)."""
+    p = nv.shape[0]
+    # The sum can be thinner than tol only if every summand is (area <= width * perimeter / 2).
+    maybe_thin = True
+    for j in range(p):
+        n = nv[j]
+        twice_area = 0.0
+        perimeter = 0.0
+        for i in range(n):
+            k = i + 1 if i + 1 < n else 0
+            twice_area += polys[j, i, 0] * polys[j, k, 1] - polys[j, k, 0] * polys[j, i, 1]
+            dx = polys[j, k, 0] - polys[j, i, 0]
+            dy = polys[j, k, 1] - polys[j, i, 1]
+            perimeter += math.sqrt(dx * dx + dy * dy)
+        if 0.5 * twice_area > tol * perimeter:
+            maybe_thin = False
+            break
+    best = math.inf
+    have_dir = False
+    full = False
+    e0x = 0.0
+    e0y = 0.0
+    thinnest = math.inf
+    wx = 0.0
+    wy = 0.0
+    for j0 in range(p):
+        n0 = nv[j0]
+        if n0 < 2:
+            continue
+        for i0 in range(n0):
+            k0 = i0 + 1 if i0 + 1 < n0 else 0
+            dx = polys[j0, k0, 0] - polys[j0, i0, 0]
+            dy = polys[j0, k0, 1] - polys[j0, i0, 1]
+            length = math.sqrt(dx * dx + dy * dy)
+            if length <= tol:
+                continue
+            ex = dy / length
+            ey = -dx / length
+            if not have_dir:
+                have_dir = True
+                e0x, e0y = ex, ey
+            elif not full and abs(ex * e0y - ey * e0x) > 1e-12:
+                full = True
+            h = ex * polys[j0, i0, 0] + ey * polys[j0, i0, 1]
+            for j in range(p):
+                if j == j0:
+                    continue
+                hj = -math.inf
+                for i in range(nv[j]):
+                    hj = max(hj, ex * polys[j, i, 0] + ey * polys[j, i, 1])
+                h += hj
+            for r in range(required.shape[0]):
+                best = min(best, h - (ex * required[r, 0] + ey * required[r, 1]))
+            if maybe_thin:
+                width = 0.0
+                for j in range(p):
+                    hj = -math.inf
+                    lj = math.inf
+                    for i in range(nv[j]):
+                        v = ex * polys[j, i, 0] + ey * polys[j, i, 1]
+                        hj = max(hj, v)
+                        lj = min(lj, v)
+                    width += hj - lj
+                if width < thinnest:
+                    thinnest, wx, wy = width, ex, ey
+    if full and thinnest <= tol:
+        # Thinner than the tolerance: a segment, like `mcdpr.sets.polygon.clean_cycle` says.
+        full, e0x, e0y = False, wx, wy
+    return best, full, have_dir, e0x, e0y
+
+
+@numba.njit(**_JIT)
+def _margins_chunk(
+    lo,
+    hi,
+    poses,
+    exit_tol,
+    exits,
+    t_min,
+    t_max,
+    cable_start,
+    mobile,
+    left,
+    right,
+    G,
+    required,
+    tol,
+    max_cables,
+    direct,
+    margin,
+    cable_margin,
+    defined,
+):
+    """Margins of ``poses[lo:hi]``, one pose after the other, sharing scratch buffers."""
+    p = mobile.shape[0]
+    max_vertices = 2 * max_cables + 4
+    edges = p * max_vertices
+    corner = np.empty((p, 2))
+    gx = np.empty((p, max_cables))
+    gy = np.empty((p, max_cables))
+    gn = np.empty((p, max_cables, 2))
+    gkey = np.empty((p, max_cables))
+    gok = np.empty((p, max_cables), dtype=np.bool_)
+    count = np.empty(p, dtype=np.int64)
+    polys = np.empty((p, max_vertices, 2))
+    nv = np.empty(p, dtype=np.int64)
+    scratch = np.empty((max_vertices, 2))
+    edx = np.empty(edges)
+    edy = np.empty(edges)
+    enx = np.empty(edges)
+    eny = np.empty(edges)
+    eok = np.empty(edges, dtype=np.bool_)
+    key = np.empty(edges)
+    order = np.empty(edges, dtype=np.int64)
+    spare = np.empty(edges, dtype=np.int64)
+    runs = np.empty(edges + 1, dtype=np.int64)
+    for q in range(lo, hi):
+        px = poses[q, 0]
+        py = poses[q, 1]
+        # 1. Each base's zonotope Z_j = W_j([t_min, t_max]): its lowest vertex and its generators
+        #    (t_max - t_min) u turned into the upper half-plane, sorted by angle, with unit normals.
+        ok = True
+        for j in range(p):
+            cx = 0.0
+            cy = 0.0
+            k = 0
+            for s in range(cable_start[j], cable_start[j + 1]):
+                dx = exits[s, 0] - px
+                dy = exits[s, 1] - py
+                d2 = dx * dx + dy * dy
+                # hypot is slower; it is needed only where the squares overflow or underflow.
+                length = math.sqrt(d2) if 1e-300 < d2 < 1e300 else math.hypot(dx, dy)
+                if length <= exit_tol:
+                    ok = False
+                    length = 1.0
+                ux = dx / length
+                uy = dy / length
+                cx += t_min[s] * ux
+                cy += t_min[s] * uy
+                dt = t_max[s] - t_min[s]
+                if dt <= 0.0:
+                    continue
+                if uy < 0.0 or (uy == 0.0 and ux < 0.0):
+                    cx += dt * ux
+                    cy += dt * uy
+                    ux = -ux
+                    uy = -uy
+                kk = 1.0 - ux / (abs(ux) + abs(uy))
+                i = k
+                while i > 0 and gkey[j, i - 1] > kk:
+                    gx[j, i] = gx[j, i - 1]
+                    gy[j, i] = gy[j, i - 1]
+                    gn[j, i, 0] = gn[j, i - 1, 0]
+                    gn[j, i, 1] = gn[j, i - 1, 1]
+                    gkey[j, i] = gkey[j, i - 1]
+                    gok[j, i] = gok[j, i - 1]
+                    i -= 1
+                gx[j, i] = dt * ux
+                gy[j, i] = dt * uy
+                gn[j, i, 0] = uy
+                gn[j, i, 1] = -ux
+                gkey[j, i] = kk
+                gok[j, i] = dt > tol
+                k += 1
+            corner[j, 0] = cx
+            corner[j, 1] = cy
+            count[j] = k
+        defined[q] = ok
+        if not ok:
+            margin[q] = -math.inf
+            cable_margin[q] = -math.inf
+            continue
+        # 2. A_1 = Z_1 ⊕ … ⊕ Z_p.
+        m = 0
+        sx = 0.0
+        sy = 0.0
+        for j in range(p):
+            sx += corner[j, 0]
+            sy += corner[j, 1]
+            m = _add_zonotope_edges(j, count[j], gx, gy, gn, gkey, gok, edx, edy, enx, eny, eok, key, order, m)
+        if direct:
+            value, full, have_dir, e0x, e0y = _zonotope_margin(
+                sx, sy, count, gx, gy, m, enx, eny, eok, required, tol
+            )
+        else:
+            value, full, have_dir, e0x, e0y = _walk_margin(
+                sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required, tol
+            )
+        if not full:
+            for j in range(p):
+                _zonotope_polygon(j, count[j], corner, gx, gy, polys, nv)
+            value = _flat_margin(polys, nv, required, tol, have_dir, e0x, e0y)
+        cable_margin[q] = value
+        # 3. Does a tipping line cut a zonotope? Right contact: (p - c_r) x f_j <= G_r, that is
+        #    a · f <= b with a = (-(p - c_r)_y, (p - c_r)_x), b = G_r; left: a and b negated, G_l.
+        clipped = False
+        for j in range(p):
+            if not mobile[j]:
+                continue
+            for side in range(2):
+                sign = 1.0 if side == 0 else -1.0
+                cx = right[j, 0] if side == 0 else left[j, 0]
+                cy = right[j, 1] if side == 0 else left[j, 1]
+                ax, ay = _tipping_normal(px, py, cx, cy, sign)
+                h = ax * corner[j, 0] + ay * corner[j, 1]
+                for i in range(count[j]):
+                    h += max(0.0, ax * gx[j, i] + ay * gy[j, i])
+                clipped = clipped or h > sign * G[j, 1 - side]
+        if not clipped:
+            # No tipping line cuts a zonotope: A_2 = A_1.
+            margin[q] = value
+            continue
+        # 4. A_2 = F_1 ⊕ … ⊕ F_p with F_j = Z_j ∩ H_rj ∩ H_lj.
+        m = 0
+        sx = 0.0
+        sy = 0.0
+        empty = False
+        for j in range(p):
+            _zonotope_polygon(j, count[j], corner, gx, gy, polys, nv)
+            n = nv[j]
+            if mobile[j]:
+                ax, ay = _tipping_normal(px, py, right[j, 0], right[j, 1], 1.0)
+                n = _clip(polys, j, n, ax, ay, G[j, 1], scratch)
+                ax, ay = _tipping_normal(px, py, left[j, 0], left[j, 1], -1.0)
+                n = _clip(polys, j, n, ax, ay, -G[j, 0], scratch)
+                nv[j] = n
+            if n == 0:
+                empty = True
+                break
+            if not direct:
+                vx, vy, m = _add_polygon_edges(polys, j, n, tol, edx, edy, enx, eny, eok, key, order, m)
+                sx += vx
+                sy += vy
+        if empty:
+            margin[q] = -math.inf
+            continue
+        if direct:
+            value, full, have_dir, e0x, e0y = _direct_margin(polys, nv, required, tol)
+        else:
+            value, full, have_dir, e0x, e0y = _walk_margin(
+                sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required, tol
+            )
+        if not full:
+            value = _flat_margin(polys, nv, required, tol, have_dir, e0x, e0y)
+        margin[q] = value
+
+
+@numba.njit(parallel=True, **_JIT)
+def _margins_kernel(
+    poses,
+    exit_tol,
+    exits,
+    t_min,
+    t_max,
+    cable_start,
+    mobile,
+    left,
+    right,
+    G,
+    required,
+    tol,
+    max_cables,
+    direct,
+    margin,
+    cable_margin,
+    defined,
+):
+    n = poses.shape[0]
+    chunk = 2048
+    n_chunks = (n + chunk - 1) // chunk
+    for c in numba.prange(n_chunks):
+        _margins_chunk(
+            c * chunk,
+            min(n, (c + 1) * chunk),
+            poses,
+            exit_tol,
+            exits,
+            t_min,
+            t_max,
+            cable_start,
+            mobile,
+            left,
+            right,
+            G,
+            required,
+            tol,
+            max_cables,
+            direct,
+            margin,
+            cable_margin,
+            defined,
+        )
+
+
+DIRECT_MAX_CABLES = 10
+"""Robots with at most this many cables use the direct support values, larger ones the sorted walk
+(the crossover measured by ``benchmarks/bench_engine.py``)."""
+
+SupportMethod = Literal["auto", "direct", "sorted"]
+
+
+def margins(
+    robot: Robot | PackedRobot, poses: np.ndarray, *, support: SupportMethod = "auto"
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Capacity margins of ``A_2`` and ``A_1`` at finite poses of shape (N, 2).
+
+    Returns ``(margin, cable_margin, defined)``; ``defined`` is False (and both margins -inf) at
+    poses within `EXIT_POINT_TOLERANCE` of a cable exit point, where no cable direction exists.
+    ``support`` picks how the support values are computed (module docstring); both ways give the
+    same numbers, ``"auto"`` the faster one for the robot's size.
+    """
+    if support not in ("auto", "direct", "sorted"):
+        raise ValueError(f"unknown support method {support!r}; expected 'auto', 'direct' or 'sorted'")
+    packed = robot if isinstance(robot, PackedRobot) else pack_robot(robot)
+    direct = len(packed.t_min) <= DIRECT_MAX_CABLES if support == "auto" else support == "direct"
+    poses = np.ascontiguousarray(poses, dtype=np.float64)
+    margin = np.empty(len(poses))
+    cable_margin = np.empty(len(poses))
+    defined = np.empty(len(poses), dtype=np.bool_)
+    _margins_kernel(
+        poses,
+        EXIT_POINT_TOLERANCE,
+        packed.exits,
+        packed.t_min,
+        packed.t_max,
+        packed.cable_start,
+        packed.mobile,
+        packed.left,
+        packed.right,
+        packed.weight_moment,
+        packed.required,
+        packed.tolerance,
+        packed.max_cables,
+        direct,
+        margin,
+        cable_margin,
+        defined,
+    )
+    return margin, cable_margin, defined

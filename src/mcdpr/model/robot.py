@@ -1,0 +1,188 @@
+"""The robot description: an immutable value.
+
+A mobile cable-driven parallel robot (MCDPR) is a set of bases, each carrying cables whose other
+ends meet at the end-effector. Every quantity is in SI units and in one world frame whose ``y``
+axis points up (planar robots); the ground contact points of a planar base lie on one horizontal
+line, left contact first.
+
+The dimension of points is data (``Robot.dim``), not a constant: 2 for planar robots (``y`` up),
+3 for spatial robots (``z`` up, ground plane ``z = 0``). The end-effector is a point mass
+(wrench dimension = ``dim``), a planar rigid body (pose ``(x, y, θ)``, wrench ``(f_x, f_y, m_z)``)
+or a spatial rigid body (pose ``(x, y, z, roll, pitch, yaw)``, wrench ``(f, m)``); see
+`mcdpr.statics.platform` for the conventions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+
+def _frozen_array(values, dtype=float) -> np.ndarray:
+    array = np.array(values, dtype=dtype)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class Cable:
+    """One cable: its exit point on the base and its tension limits ``[t_min, t_max]`` in N.
+
+    ``attachment`` is the cable's point on a rigid-body end-effector, in the platform frame (m);
+    ``None`` (a point mass) means the reference point of the end-effector.
+    """
+
+    name: str
+    exit_point: np.ndarray
+    t_min: float
+    t_max: float
+    attachment: np.ndarray | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "exit_point", _frozen_array(self.exit_point))
+        if self.attachment is not None:
+            object.__setattr__(self, "attachment", _frozen_array(self.attachment))
+
+
+@dataclass(frozen=True)
+class Base:
+    """A mobile base (or a fixed frame when ``fixed``) carrying some cables.
+
+    ``contacts`` are the ground contact points, ordered left to right; a planar base tips about
+    its leftmost or its rightmost contact. A spatial base has three or more contacts on
+    ``z = 0`` and tips about any edge of their convex hull (its support polygon). ``friction`` is
+    the Coulomb coefficient of the base on the ground, or ``None`` when slip is not modelled.
+    """
+
+    name: str
+    mass: float
+    center_of_mass: np.ndarray
+    contacts: np.ndarray
+    cables: tuple[Cable, ...]
+    fixed: bool = False
+    friction: float | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "center_of_mass", _frozen_array(self.center_of_mass))
+        object.__setattr__(self, "contacts", _frozen_array(self.contacts))
+        object.__setattr__(self, "cables", tuple(self.cables))
+
+    @property
+    def left_contact(self) -> np.ndarray:
+        return self.contacts[0]
+
+    @property
+    def right_contact(self) -> np.ndarray:
+        return self.contacts[-1]
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A mobile cable-driven parallel robot.
+
+    Attributes
+    ----------
+    bases : tuple of Base
+        The bases, each with its cables; cable ``s`` of the robot is the ``s``-th cable when the
+        bases' cable lists are concatenated in order (the column order of ``W``, eq. 8).
+    end_effector_mass : float
+        Mass of the end-effector, kg.
+    gravity : float
+        Gravitational acceleration, m/s², along ``-y``.
+    required_wrench_set : ndarray, shape (m, n)
+        Vertices of the required wrench set R: forces (and moments, about the reference point)
+        the cables must be able to apply on the end-effector. By default the single wrench that
+        holds the end-effector up against gravity (its reference point is its centre of mass).
+    end_effector_kind : {"point", "planar_body", "rigid_body"}
+        The end-effector model (`mcdpr.statics.platform`).
+    characteristic_length : float
+        Length L (m) that makes moments commensurable with forces: the facets of a wrench set with
+        moments are unit-normalised in the metric ``‖(f, m / L)‖`` (`mcdpr.statics.platform`).
+    """
+
+    name: str
+    bases: tuple[Base, ...]
+    end_effector_mass: float
+    gravity: float = 9.81
+    required_wrench_set: np.ndarray | None = None
+    description: str = ""
+    source: str = ""
+    metadata: dict = field(default_factory=dict, compare=False, hash=False)
+    end_effector_kind: str = "point"
+    characteristic_length: float = 1.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "bases", tuple(self.bases))
+        if self.required_wrench_set is None:
+            weight = np.zeros(self.wrench_dim)
+            weight[self.dim - 1] = self.end_effector_mass * self.gravity
+            required = weight[None, :]
+        else:
+            required = np.atleast_2d(self.required_wrench_set)
+        object.__setattr__(self, "required_wrench_set", _frozen_array(required))
+
+    @property
+    def dim(self) -> int:
+        """Dimension of the points of the description (2 for planar robots)."""
+        return int(self.bases[0].cables[0].exit_point.shape[0])
+
+    @property
+    def wrench_dim(self) -> int:
+        """Dimension ``n`` of the wrench space: ``dim`` for a point mass, 3 for a planar body, 6
+        for a spatial rigid body."""
+        return {"planar_body": 3, "rigid_body": 6}.get(self.end_effector_kind, self.dim)
+
+    @property
+    def pose_dim(self) -> int:
+        """Number of pose coordinates: ``dim`` for a point mass, 3 for ``(x, y, θ)``, 6 for
+        ``(x, y, z, roll, pitch, yaw)``."""
+        return self.wrench_dim
+
+    @property
+    def is_planar_point(self) -> bool:
+        """A planar point-mass robot without friction: the case of the paper and `mcdpr.engine.planar`."""
+        return self.dim == 2 and self.end_effector_kind == "point" and all(b.friction is None for b in self.bases)
+
+    @property
+    def has_friction(self) -> bool:
+        """Whether some mobile base models wheel slip."""
+        return any(b.friction is not None and not b.fixed for b in self.bases)
+
+    @property
+    def cables(self) -> tuple[Cable, ...]:
+        return tuple(c for b in self.bases for c in b.cables)
+
+    @property
+    def num_cables(self) -> int:
+        return sum(len(b.cables) for b in self.bases)
+
+    @property
+    def exit_points(self) -> np.ndarray:
+        """Cable exit points ``a_s``, shape (q, dim), in the column order of ``W``."""
+        return np.array([c.exit_point for c in self.cables])
+
+    @property
+    def tension_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(t_min, t_max)``, each of shape (q,)."""
+        cables = self.cables
+        return (np.array([c.t_min for c in cables]), np.array([c.t_max for c in cables]))
+
+    @property
+    def cable_base(self) -> np.ndarray:
+        """Index of the base that carries each cable, shape (q,)."""
+        return np.array([j for j, b in enumerate(self.bases) for _ in b.cables], dtype=np.intp)
+
+    @property
+    def force_scale(self) -> float:
+        """A force magnitude typical of this robot (N), the unit of its numerical tolerances."""
+        _, t_max = self.tension_limits
+        required = np.abs(self.required_wrench_set).max()
+        return float(t_max.sum() + required + self.end_effector_mass * self.gravity) or 1.0
+
+    def with_fixed_bases(self) -> Robot:
+        """The same robot with every base bolted down: the classical CDPR of the same geometry."""
+        return replace(self, bases=tuple(replace(b, fixed=True) for b in self.bases))
+
+    def with_required_wrench_set(self, vertices) -> Robot:
+        return replace(self, required_wrench_set=np.atleast_2d(np.asarray(vertices, float)))

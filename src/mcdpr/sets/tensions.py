@@ -1,0 +1,97 @@
+"""Tension spaces of the bases: tension limits and tipping constraints in tension coordinates.
+
+Because every tipping constraint of base j involves only base j's cables (design notes, section
+3), the tension space of the robot is the Cartesian product ``T_2 = T_2,1 × … × T_2,p`` of the
+bases' tension spaces, each a box ``[t_min, t_max]^{q_j}`` cut by at most two half-spaces.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+
+from mcdpr.model.robot import Robot
+from mcdpr.statics.planar import as_poses, cross2, lever_arm, unit_vectors, weight_moments
+
+
+@dataclass(frozen=True)
+class TensionSpace:
+    """The tension space of one base at one pose: ``{t : A t ≤ b}`` in ``R^{q_j}``.
+
+    Attributes
+    ----------
+    A, b : ndarray, shapes (m, q_j) and (m,)
+        The rows: upper then lower tension limits, then the tipping constraints (left, right).
+    labels : tuple of str
+        What each row is ("t_max C11", "t_min C11", "tipping M1 left", …).
+    vertices : ndarray, shape (v_j, q_j)
+        The vertices; zero rows when the tension space is empty (the base tips whatever the
+        tensions are).
+    """
+
+    base: int
+    A: np.ndarray
+    b: np.ndarray
+    labels: tuple[str, ...]
+    vertices: np.ndarray
+
+    @property
+    def is_empty(self) -> bool:
+        return len(self.vertices) == 0
+
+
+def polytope_vertices(A: np.ndarray, b: np.ndarray, *, tolerance: float) -> np.ndarray:
+    """Vertices of the bounded polytope ``{x : A x ≤ b}`` by enumerating active sets.
+
+    Exact and simple for the small dimensions of one base (a few cables). Vertices closer than
+    ``tolerance`` (in the units of x) are merged.
+    """
+    m, k = A.shape
+    found = []
+    row_scale = np.maximum(np.abs(A).max(axis=1), 1e-300)
+    for rows in combinations(range(m), k):
+        sub = A[list(rows)]
+        if abs(np.linalg.det(sub)) <= 1e-12 * np.prod(row_scale[list(rows)]):
+            continue
+        x = np.linalg.solve(sub, b[list(rows)])
+        if np.all(A @ x <= b + tolerance * row_scale):
+            if not any(np.max(np.abs(x - y)) <= tolerance for y in found):
+                found.append(x)
+    return np.array(found).reshape(len(found), k)
+
+
+def tension_space(robot: Robot, pose, base: int, *, tipping: bool = True) -> TensionSpace:
+    """The tension space ``T_2,j`` (``T_1,j`` with ``tipping=False``) of base ``base`` at ``pose``.
+
+    Tipping rows (eqs. 15, 19-20) in tension coordinates: ``m_Crj ≥ 0`` reads
+    ``Σ_i t_ij (p − c_rj) × u_ij ≤ G_rj`` and ``m_Clj ≤ 0`` reads
+    ``−Σ_i t_ij (p − c_lj) × u_ij ≤ −G_lj``, with ``G = (g_j − c) × w_gj``.
+    """
+    P, single = as_poses(robot, pose)
+    if not single:
+        raise ValueError("tension_space takes one pose, shape (2,)")
+    p = P[0]
+    spec = robot.bases[base]
+    cols = np.flatnonzero(robot.cable_base == base)
+    u = unit_vectors(robot, p)[cols]
+    t_min, t_max = (limits[cols] for limits in robot.tension_limits)
+    q_j = len(cols)
+    names = [c.name for c in spec.cables]
+    rows = [np.eye(q_j), -np.eye(q_j)]
+    rhs = [t_max, -t_min]
+    labels = [f"t_max {n}" for n in names] + [f"t_min {n}" for n in names]
+    if tipping and not spec.fixed:
+        G = weight_moments(robot)[base]
+        left = cross2(lever_arm(p, spec.left_contact), u)
+        right = cross2(lever_arm(p, spec.right_contact), u)
+        rows += [-left[None, :], right[None, :]]
+        rhs += [np.array([-G[0]]), np.array([G[1]])]
+        labels += [f"tipping {spec.name} left", f"tipping {spec.name} right"]
+    A = np.vstack(rows)
+    b = np.concatenate(rhs)
+    # Relative to the robot's forces, like the wrench-set tolerance: an absolute floor (of 1 N)
+    # would accept tensions that miss a constraint by 0.1 % on a robot whose forces are µN.
+    tolerance = 1e-9 * robot.force_scale
+    return TensionSpace(base, A, b, tuple(labels), polytope_vertices(A, b, tolerance=tolerance))

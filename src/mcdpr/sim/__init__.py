@@ -1,0 +1,1 @@
+"""Simulation: the MuJoCo check of the tipping prediction (`mujoco`, needs ``mcdpr[sim]``)."""

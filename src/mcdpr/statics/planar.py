@@ -1,0 +1,235 @@
+"""Statics of a planar MCDPR: the wrench matrix and the tipping constraints of the bases.
+
+Conventions (design notes, section 1): ``u_s`` is the unit vector from the end-effector P to the
+exit point of cable ``s``; a cable pulls P with ``t_s u_s``; ``f = W t`` is the force of all
+cables on P, and ``f_j = W_j t_j`` the force of base j's cables. The 2-D cross product is
+``a × b = aᵀ Eᵀ b`` with ``E = [[0, -1], [1, 0]]`` (eq. 14).
+
+Every function is batch-first: it takes one pose, shape ``(2,)``, or many, shape ``(N, 2)``, and
+returns arrays with a leading pose axis of length N (none for a single pose).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mcdpr.errors import PoseError
+from mcdpr.model.robot import Robot
+
+E = np.array([[0.0, -1.0], [1.0, 0.0]])
+"""The rotation by +90° of eq. (14): ``a × b = aᵀ Eᵀ b``."""
+
+EXIT_POINT_TOLERANCE = 1e-9
+"""Poses closer than this (m) to a cable exit point have no cable direction and are refused."""
+
+CONTACT_TOLERANCE = 1e-9
+"""Poses closer than this (m) to a contact point are on it: the tipping constraint about that contact
+then does not depend on the cable forces (it reads ``0 ≤ ±G``), whatever the rounding."""
+
+
+def lever_arm(P: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """``P − c`` for poses ``P`` (..., 2), exactly zero within `CONTACT_TOLERANCE` of the contact ``c``."""
+    r = P - c
+    return np.where((norm(r) <= CONTACT_TOLERANCE)[..., None], 0.0, r)
+
+
+def cross2(a, b):
+    """2-D cross product ``a_x b_y − a_y b_x``, broadcast over leading axes."""
+    a = np.asarray(a)
+    b = np.asarray(b)
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def as_poses(robot: Robot, poses) -> tuple[np.ndarray, bool]:
+    """Validate poses and return them as an ``(N, dim)`` float array and whether one was given.
+
+    Raises `PoseError` for a wrong shape, a non-finite coordinate or a pose on a cable exit point.
+    """
+    array = np.asarray(poses, dtype=float)
+    single = array.ndim == 1
+    array = np.atleast_2d(array)
+    if array.ndim != 2 or array.shape[1] != robot.dim:
+        raise PoseError(f"poses must have shape (N, {robot.dim}) or ({robot.dim},), got {np.shape(poses)}")
+    bad = ~np.isfinite(array).all(axis=1)
+    if bad.any():
+        raise PoseError(f"pose {int(np.argmax(bad))} has a non-finite coordinate: {array[np.argmax(bad)].tolist()}")
+    for a in robot.exit_points:
+        near = np.einsum("nd,nd->n", array - a, array - a) <= EXIT_POINT_TOLERANCE**2
+        if near.any():
+            raise exit_point_error(robot, array, int(np.argmax(near)))
+    return array, single
+
+
+def exit_point_error(robot: Robot, poses: np.ndarray, k: int) -> PoseError:
+    """The error for pose ``k`` lying on a cable exit point, naming the cable."""
+    s = int(np.argmin(np.linalg.norm(robot.exit_points - poses[k], axis=1)))
+    return PoseError(
+        f"pose {k} {poses[k].tolist()} is on the exit point of cable {robot.cables[s].name}: "
+        "the cable has no direction there"
+    )
+
+
+def _maybe_squeeze(array: np.ndarray, single: bool) -> np.ndarray:
+    return array[0] if single else array
+
+
+def norm(d: np.ndarray) -> np.ndarray:
+    """Euclidean norm over the last axis, without overflow for huge coordinates (up to ~1e300)."""
+    scale = np.max(np.abs(d), axis=-1)
+    safe = np.where(scale > 0, scale, 1.0)
+    return scale * np.sqrt(np.sum((d / safe[..., None]) ** 2, axis=-1))
+
+
+def unit(d: np.ndarray) -> np.ndarray:
+    """``d / ‖d‖`` over the last axis (`norm`: no overflow)."""
+    return d / norm(d)[..., None]
+
+
+def unit_vectors(robot: Robot, poses) -> np.ndarray:
+    """Unit vectors ``u_s`` from P to each exit point, shape ``(N, q, 2)``."""
+    P, single = as_poses(robot, poses)
+    u = unit(robot.exit_points[None, :, :] - P[:, None, :])
+    return _maybe_squeeze(u, single)
+
+
+def wrench_matrix(robot: Robot, poses) -> np.ndarray:
+    """The wrench matrix ``W = [u_1 … u_q]`` (eqs. 8, 10), shape ``(N, 2, q)``.
+
+    ``W t`` is the force the cables apply on the end-effector; static equilibrium is
+    ``W t + f_e = 0`` (eq. 6).
+    """
+    return np.swapaxes(unit_vectors(robot, poses), -1, -2)
+
+
+def weight_moments(robot: Robot) -> np.ndarray:
+    """Moments of each base's weight about its left and right contacts, shape ``(p, 2)``.
+
+    ``G_cj = (g_j − c) × w_gj`` with ``w_gj = (0, −m_j g)``: column 0 about the left contact
+    (negative when the centre of gravity is to its right), column 1 about the right contact.
+    """
+    out = np.zeros((len(robot.bases), 2))
+    for j, base in enumerate(robot.bases):
+        w = np.array([0.0, -base.mass * robot.gravity])
+        out[j, 0] = cross2(base.center_of_mass - base.left_contact, w)
+        out[j, 1] = cross2(base.center_of_mass - base.right_contact, w)
+    return out
+
+
+def tipping_moments(robot: Robot, poses, tensions) -> np.ndarray:
+    """Moments ``(m_Clj, m_Crj)`` about each base's left and right contacts, by eq. (15).
+
+    ``m_Crj = (g_j − c_rj) × w_gj + Σ_i t_ij (c_rj − a_ij) × u_ij`` (and likewise about
+    ``c_lj``): the moment of the external forces on base j, its weight and its cables' pulls,
+    at the instant it lifts off the other contact.
+
+    Parameters
+    ----------
+    tensions : array_like, shape (q,) or (N, q)
+        Cable tensions in N, in the column order of ``W``.
+
+    Returns
+    -------
+    ndarray, shape (N, p, 2)
+        Column 0 is ``m_Clj`` (stable when ≤ 0, eq. 20); column 1 is ``m_Crj`` (stable when ≥ 0,
+        eq. 19). Fixed bases are reported like mobile ones; `is_stable` ignores them.
+    """
+    P, single = as_poses(robot, poses)
+    u = unit_vectors(robot, P)
+    t = np.broadcast_to(np.asarray(tensions, float), (len(P), robot.num_cables))
+    a = robot.exit_points
+    out = np.repeat(weight_moments(robot)[None], len(P), axis=0)
+    owner = robot.cable_base
+    for j, base in enumerate(robot.bases):
+        cols = owner == j
+        for k, c in enumerate((base.left_contact, base.right_contact)):
+            arm = (c - a[cols])[None, :, :]
+            out[:, j, k] += np.sum(t[:, cols] * cross2(arm, u[:, cols]), axis=1)
+    return _maybe_squeeze(out, single)
+
+
+def tipping_moments_subsystem(robot: Robot, poses, tensions) -> np.ndarray:
+    """The same moments by the free body of base j with all cables and P (eqs. 16, 18).
+
+    ``m_Crj = −(p − c_rj) × f + (g_j − c_rj) × w_gj + Σ_{o≠j} Σ_i (p − c_rj) × t_io``, with
+    ``f = W t`` the force of all cables on P (eq. 17). Equal to `tipping_moments` (eq. 15).
+    """
+    P, single = as_poses(robot, poses)
+    W = wrench_matrix(robot, P)
+    t = np.broadcast_to(np.asarray(tensions, float), (len(P), robot.num_cables))
+    pulls = W * t[:, None, :]  # t_s u_s, shape (N, 2, q)
+    f = pulls.sum(axis=2)
+    out = np.repeat(weight_moments(robot)[None], len(P), axis=0)
+    owner = robot.cable_base
+    for j, base in enumerate(robot.bases):
+        others = pulls[:, :, owner != j].sum(axis=2)
+        for k, c in enumerate((base.left_contact, base.right_contact)):
+            arm = P - c
+            out[:, j, k] += -cross2(arm, f) + cross2(arm, others)
+    return _maybe_squeeze(out, single)
+
+
+def is_stable(robot: Robot, poses, tensions, *, tolerance: float = 0.0) -> np.ndarray:
+    """Whether each base stays on both contacts, eqs. (19)-(20); shape ``(N, p)``.
+
+    A fixed base is always stable. ``tolerance`` (N·m) accepts moments that miss by that much.
+    """
+    m = np.asarray(tipping_moments(robot, poses, tensions))
+    fixed = np.array([b.fixed for b in robot.bases])
+    ok = (m[..., 0] <= tolerance) & (m[..., 1] >= -tolerance)
+    return ok | fixed
+
+
+@dataclass(frozen=True)
+class TippingConstraints:
+    """Tipping constraints as half-planes in force space: ``normals[k] · f_j ≤ offsets[k]``.
+
+    Constraint ``k`` belongs to base ``base[k]`` and is about its ``side[k]`` contact ("left" or
+    "right"); ``f_j`` is the force that base's cables apply on the end-effector. ``normals`` are
+    the unit vectors ``e_rj = E r_rj`` and ``e_lj = −E r_lj`` of eq. (31), shape (N, T, 2), and
+    ``offsets`` the shifts ``G / ‖p − c‖``, shape (N, T). A pose on a contact point has a zero
+    normal there and the constraint reads ``0 ≤ offset``.
+    """
+
+    normals: np.ndarray
+    offsets: np.ndarray
+    base: np.ndarray
+    side: tuple[str, ...]
+
+
+def tipping_constraints(robot: Robot, poses) -> TippingConstraints:
+    """Tipping half-planes of every mobile base at each pose (design notes, section 2).
+
+    ``(p − c_rj) × f_j ≤ G_rj`` and ``(p − c_lj) × f_j ≥ G_lj``, divided by ``‖p − c‖``
+    (eqs. 27-31).
+    """
+    P, single = as_poses(robot, poses)
+    G = weight_moments(robot)
+    normals, offsets, owner, sides = [], [], [], []
+    for j, base in enumerate(robot.bases):
+        if base.fixed:
+            continue
+        for k, (c, sign, side) in enumerate(((base.left_contact, -1.0, "left"), (base.right_contact, 1.0, "right"))):
+            r = lever_arm(P, c)
+            length = norm(r)
+            scale = np.where(length > 0, 1.0 / np.where(length > 0, length, 1.0), 0.0)
+            n = sign * (r @ E.T) * scale[:, None]
+            # On the contact itself the constraint does not depend on f: keep its sign only.
+            d = np.where(length > 0, sign * G[j, k] * scale, np.sign(sign * G[j, k]))
+            normals.append(n)
+            offsets.append(d)
+            owner.append(j)
+            sides.append(side)
+    if normals:
+        N_ = np.stack(normals, axis=1)
+        D_ = np.stack(offsets, axis=1)
+    else:
+        N_ = np.zeros((len(P), 0, 2))
+        D_ = np.zeros((len(P), 0))
+    return TippingConstraints(
+        normals=_maybe_squeeze(N_, single),
+        offsets=_maybe_squeeze(D_, single),
+        base=np.array(owner, dtype=np.intp),
+        side=tuple(sides),
+    )

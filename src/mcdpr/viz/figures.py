@@ -1,0 +1,369 @@
+"""The kinds of figures the paper shows (Figs. 3-7b), for bundled robots or any robot.
+
+Each ``figure_*`` function returns a matplotlib Figure; `make_paper_figures` writes them all.
+The bundled geometry is assumed (the paper gives none), so the pictures reproduce the paper's
+kinds of figures, not its exact shapes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+import mcdpr.viz.plots as plots
+from mcdpr.model.robot import Robot
+from mcdpr.sets.planar import compute_available_wrench_set, hyperplanes, tension_spaces
+from mcdpr.status import Status
+from mcdpr.viz.plots import STATUS_COLOURS, STATUS_TEXT
+
+A1_COLOUR = "0.15"
+A2_COLOUR = "#2ca02c"
+
+
+def _new(ncols, width=4.2, height=3.6):
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, ncols, figsize=(width * ncols, height), squeeze=False)
+    return fig, list(axes[0])
+
+
+def _tension_panels(robot: Robot, pose, axes):
+    """Each base's tension space: the box T_1,j (black) and T_2,j (green)."""
+    boxes = tension_spaces(robot, pose, tipping=False)
+    clipped = tension_spaces(robot, pose, tipping=True)
+    for ax, base, box, ts in zip(axes, robot.bases, boxes, clipped, strict=False):
+        names = [c.name.replace("C", "t_{", 1) + "}" for c in base.cables]
+        plots.plot_tension_space(ts, box, ax=ax, names=names + [""] * (2 - len(names)))
+        ax.set_title(f"tension space of {base.name}" + (" (empty)" if ts.is_empty else ""), fontsize=9)
+
+
+def _aws_panel(robot: Robot, pose, ax, *, method="hsm", with_planes=False):
+    a1 = compute_available_wrench_set(robot, pose, tipping=False, method=method)
+    a2 = compute_available_wrench_set(robot, pose, tipping=True, method=method)
+    plots.plot_wrench_set(a1, ax=ax, color=A1_COLOUR, fill=False, label="$\\mathcal{A}_1$ (cables)")
+    plots.plot_wrench_set(a2, ax=ax, color=A2_COLOUR, label="$\\mathcal{A}_2$ (cables, bases stay down)")
+    plots.plot_required(robot.required_wrench_set, ax=ax)
+    if with_planes:
+        plots.plot_hyperplanes(hyperplanes(robot, pose), ax=ax)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
+    ax.set_title(f"available wrench sets at p = ({pose[0]:g}, {pose[1]:g}) m", fontsize=9)
+    return a1, a2
+
+
+def figure_aws(robot: Robot, pose, *, method="hsm"):
+    """The robot at ``pose``, every base's tension space (bases with ≤ 2 cables), A_1 and A_2."""
+    drawable = [b for b in robot.bases if len(b.cables) <= 2]
+    fig, axes = _new(2 + len(drawable))
+    plots.plot_robot(robot, pose, ax=axes[0])
+    axes[0].set_title(robot.name, fontsize=9)
+    if len(drawable) == len(robot.bases):
+        _tension_panels(robot, pose, axes[1:-1])
+    _aws_panel(robot, pose, axes[-1], method=method, with_planes=True)
+    fig.tight_layout()
+    return fig
+
+
+def figure_3(robot: Robot, pose):
+    """Fig. 3: three cables; tension spaces and AWS of the CDPR (black) and the MCDPR (green)."""
+    fig, axes = _new(4, width=3.6)
+    plots.plot_robot(robot, pose, ax=axes[0])
+    _tension_panels(robot, pose, axes[1:3])
+    _aws_panel(robot, pose, axes[3])
+    fig.suptitle("Fig. 3 kind: CDPR (black) against MCDPR (green), three cables", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def figure_4(robot: Robot, pose):
+    """Fig. 4: four cables; (a) the robot, (b, c) each base's tension space, (d) A_1 and A_2."""
+    fig, axes = _new(4, width=3.6)
+    plots.plot_robot(robot, pose, ax=axes[0])
+    _tension_panels(robot, pose, axes[1:3])
+    _aws_panel(robot, pose, axes[3], method="hull")
+    fig.suptitle("Fig. 4 kind: tension spaces and AWS by the convex-hull method", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def figure_5(robot: Robot, pose):
+    """Fig. 5: A_2 as the intersection of the shifted hyperplanes; tipping hyperplanes in red."""
+    fig, axes = _new(1, width=6.0, height=5.0)
+    ax = axes[0]
+    a1, a2 = _aws_panel(robot, pose, ax, method="hsm")
+    v = a1.vertices
+    pad = 0.25 * np.ptp(v, axis=0).max()
+    plots.plot_hyperplanes(
+        hyperplanes(robot, pose),
+        ax=ax,
+        extent=(v[:, 0].min() - pad, v[:, 0].max() + pad, v[:, 1].min() - pad, v[:, 1].max() + pad),
+    )
+    for n, d, label in zip(a2.normals, a2.offsets, a2.labels, strict=True):
+        if label.startswith("tipping"):
+            ax.annotate("", xy=n * d + n * pad * 0.6, xytext=n * d, arrowprops={"arrowstyle": "->", "color": "#d62728"})
+    ax.set_title("Fig. 5 kind: $\\mathcal{A}_2$ by hyperplane shifting (tipping hyperplanes red)", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def figure_6(robot: Robot, pose):
+    """Fig. 6: the vectors r_r1, r_l2 from the tipping contacts to P and the normals e_r1, e_l2."""
+    fig, axes = _new(1, width=6.5, height=4.5)
+    ax = axes[0]
+    plots.plot_robot(robot, pose, ax=ax)
+    p = np.asarray(pose, float)
+    mobile = [b for b in robot.bases if not b.fixed]
+    picks = []
+    if mobile:
+        picks.append((mobile[0], mobile[0].right_contact, "r", 1.0))
+        picks.append((mobile[-1], mobile[-1].left_contact, "l", -1.0))
+    for base, c, side, sign in picks:
+        j = robot.bases.index(base) + 1
+        r = (p - c) / np.linalg.norm(p - c)
+        e = sign * np.array([-r[1], r[0]])  # e_r = E r_r, e_l = -E r_l (eq. 31)
+        ax.annotate("", xy=p, xytext=c, arrowprops={"arrowstyle": "->", "color": "#1f5fbf"})
+        ax.annotate(f"$r_{{{side}{j}}}$", (c + p) / 2, color="#1f5fbf")
+        ax.annotate("", xy=c + 0.25 * e, xytext=c, arrowprops={"arrowstyle": "->", "color": "#d62728", "lw": 2})
+        ax.annotate(f"$e_{{{side}{j}}}$", c + 0.27 * e, color="#d62728")
+    ax.set_title("Fig. 6 kind: tipping directions $e_{r1} = E r_{r1}$, $e_{l2} = -E r_{l2}$", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def figure_7b(robot: Robot, wmap=None, *, resolution=(500, 300)):
+    """Fig. 7b: the wrench-feasible workspace in three classes."""
+    from mcdpr.analysis.workspace import compute_workspace
+
+    wmap = compute_workspace(robot, resolution=resolution) if wmap is None else wmap
+    fig, axes = _new(1, width=7.0, height=4.6)
+    plots.plot_workspace(wmap, ax=axes[0], robot=robot)
+    axes[0].set_title(f"Fig. 7b kind: workspace of {robot.name}", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+PAPER_POSES = {"three": (0.8, 0.5), "four": (0.8, 0.5)}
+
+
+def make_paper_figures(out_dir) -> list[Path]:
+    """Write fig3.png … fig7b.png for the bundled robots into ``out_dir``; return the paths."""
+    import matplotlib.pyplot as plt
+
+    from mcdpr._files import save_figure
+    from mcdpr.model.file import example_path, load_robot
+
+    out = Path(out_dir)
+    three = load_robot(example_path("two_bases_three_cables"))
+    four = load_robot(example_path("two_bases_four_cables"))
+    jobs = {
+        "fig3_three_cables.png": lambda: figure_3(three, PAPER_POSES["three"]),
+        "fig4_four_cables.png": lambda: figure_4(four, PAPER_POSES["four"]),
+        "fig5_hyperplanes.png": lambda: figure_5(four, PAPER_POSES["four"]),
+        "fig6_tipping_normals.png": lambda: figure_6(four, PAPER_POSES["four"]),
+        "fig7b_workspace.png": lambda: figure_7b(four),
+    }
+    written = []
+    for name, make in jobs.items():
+        fig = make()
+        written.append(save_figure(fig, out / name))
+        plt.close(fig)
+    return written
+
+
+def _force_section(ws, tolerance: float):
+    """The forces of a 6-D wrench set at zero moment: vertices of {f : (f, 0) ∈ A} (3-D), or None."""
+    from scipy.optimize import linprog
+    from scipy.spatial import HalfspaceIntersection
+
+    n = ws.normals[:, :3]
+    d = ws.offsets
+    # Chebyshev centre of the section: max ρ with n_i · f + ρ ‖n_i‖ ≤ d_i.
+    norms = np.linalg.norm(n, axis=1)
+    res = linprog([0, 0, 0, -1], A_ub=np.hstack([n, norms[:, None]]), b_ub=d, bounds=[(None, None)] * 3 + [(0, None)])
+    if res.status != 0 or res.x[3] <= tolerance:
+        return None
+    hs = HalfspaceIntersection(np.hstack([n, -d[:, None]]), res.x[:3])
+    return hs.intersections
+
+
+def plot_polytope_3d(points, *, ax, color="#2ca02c", alpha=0.35, label=None):
+    """The convex hull of 3-D points as shaded faces (coplanar triangles share a colour)."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+    from scipy.spatial import ConvexHull
+
+    hull = ConvexHull(points)
+    faces = [points[s] for s in hull.simplices]
+    collection = Poly3DCollection(faces, facecolor=color, edgecolor=color, linewidths=0.3, alpha=alpha)
+    ax.add_collection3d(collection)
+    ax.scatter(*points[hull.vertices].T, color=color, s=4, label=label)
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(lo[2], hi[2])
+    return [collection]
+
+
+def figure_wrench_sets_3d(robot: Robot, pose, *, method="hsm"):
+    """``A_1`` and ``A_2`` at one pose: the sets themselves (wrench dimension 3) or, for a 6-DoF
+    platform, their sections at zero moment (the forces available while holding no moment)."""
+    import matplotlib.pyplot as plt
+
+    from mcdpr.sets.general import compute_wrench_set_nd
+
+    fig = plt.figure(figsize=(7.5, 3.8))
+    R = robot.required_wrench_set
+    names = ("$f_x$ (N)", "$f_y$ (N)", "$f_z$ (N)") if robot.dim == 3 else ("$f_x$ (N)", "$f_y$ (N)", "$m_z$ (N m)")
+    for k, (tipping, title, colour) in enumerate(
+        ((False, "$A_1$ (cable limits)", "#7f7f7f"), (True, "$A_2$ (with tipping and slip)", "#2ca02c"))
+    ):
+        ax = fig.add_subplot(1, 2, k + 1, projection="3d")
+        ws = compute_wrench_set_nd(robot, pose, tipping=tipping, method=method)
+        if robot.wrench_dim == 6:
+            points = None if ws.dimension < 6 else _force_section(ws, ws.tolerance)
+            title += "\nsection at zero moment"
+        else:
+            points = ws.vertices if ws.dimension == 3 else None
+        if points is None or len(points) < 4:
+            ax.text2D(0.1, 0.5, "empty or flat", transform=ax.transAxes)
+        else:
+            plot_polytope_3d(points, ax=ax, color=colour)
+        ax.scatter(*R[:, :3].T, color="k", marker="*", s=40, label="required")
+        ax.set_xlabel(names[0], fontsize=8)
+        ax.set_ylabel(names[1], fontsize=8)
+        ax.set_zlabel(names[2], fontsize=8)
+        ax.tick_params(labelsize=6)
+        ax.set_title(title, fontsize=9)
+    fig.suptitle(f"{robot.name} at pose {np.round(np.asarray(pose, float), 3).tolist()}", fontsize=9)
+    return fig
+
+
+def plot_footprints(robot: Robot, *, ax):
+    """Bases seen from above: support polygons (fixed bases dashed) and exit points."""
+    from mcdpr.statics.constraints import support_polygon
+
+    artists = []
+    for base in robot.bases:
+        hull = support_polygon(base)
+        closed = np.vstack([hull, hull[:1]])
+        artists += ax.plot(closed[:, 0], closed[:, 1], color="0.2", lw=1, ls="--" if base.fixed else "-")
+        exits = np.array([c.exit_point for c in base.cables])
+        artists += ax.plot(exits[:, 0], exits[:, 1], "s", color="k", ms=3)
+    return artists
+
+
+def figure_volume_slices(robot: Robot, vmap, heights=None):
+    """Horizontal slices of a `VolumeMap` at a few heights (default: four, evenly spread)."""
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    if heights is None:
+        heights = np.quantile(vmap.z, [0.15, 0.4, 0.65, 0.9])
+    e = vmap.extent
+    aspect = (e[3] - e[2]) / (e[1] - e[0])
+    fig, axes = plt.subplots(1, len(heights), figsize=(3.2 * len(heights), 3.2 * aspect + 1.4), squeeze=False)
+    cmap = ListedColormap([STATUS_COLOURS[s] for s in Status])
+    for ax, z in zip(axes[0], heights, strict=True):
+        sl = vmap.slice_at(z)
+        k = int(np.argmin(np.abs(vmap.z - z)))
+        ax.imshow(
+            sl.status,
+            origin="lower",
+            extent=sl.extent,
+            cmap=cmap,
+            vmin=-0.5,
+            vmax=len(Status) - 0.5,
+            interpolation="nearest",
+            aspect="equal",
+        )
+        plot_footprints(robot, ax=ax)
+        ax.set_xlim(sl.extent[0], sl.extent[1])
+        ax.set_ylim(sl.extent[2], sl.extent[3])
+        ax.set_title(f"z = {vmap.z[k]:.2f} m", fontsize=9)
+        ax.set_xlabel("x (m)", fontsize=8)
+        ax.tick_params(labelsize=7)
+    axes[0][0].set_ylabel("y (m)", fontsize=8)
+    shown = [s for s in (Status.FEASIBLE, Status.SLIPPING, Status.TIPPING, Status.INFEASIBLE)]
+    shown = [s for s in shown if s != Status.SLIPPING or vmap.models_slip]
+    fig.legend(
+        handles=[Patch(color=STATUS_COLOURS[s], label=STATUS_TEXT[s]) for s in shown],
+        loc="lower center",
+        ncol=len(shown),
+        fontsize=8,
+        frameon=False,
+    )
+    angles = "" if len(vmap.orientation) == 0 else f", orientation {np.round(vmap.orientation, 3).tolist()} rad"
+    fig.suptitle(f"{robot.name}: workspace slices{angles}", fontsize=10)
+    fig.tight_layout(rect=(0, 0.07, 1, 0.95))
+    return fig
+
+
+def figure_trajectory(robot: Robot, report, *, resolution: tuple[int, int] = (220, 120)):
+    """The path over the workspace map, and the tension and contact-force profiles.
+
+    Solid lines: stabilising tensions; dotted: cable-limit tensions (where a base would tip,
+    the contact force of the lifting wheel is then negative). Returns the Figure.
+    """
+    import matplotlib.pyplot as plt
+
+    from mcdpr.analysis.workspace import compute_workspace, default_bounds
+    from mcdpr.viz.plots import plot_workspace
+
+    (x0, x1), (y0, y1) = default_bounds(robot)
+    lo = np.minimum([x0, y0], report.poses.min(axis=0) - 0.05)
+    hi = np.maximum([x1, y1], report.poses.max(axis=0) + 0.05)
+    wmap = compute_workspace(robot, x_range=(lo[0], hi[0]), y_range=(lo[1], hi[1]), resolution=resolution)
+    fig = plt.figure(figsize=(12, 7.2))
+    grid = fig.add_gridspec(2, 2, width_ratios=(1.15, 1))
+    ax_map = fig.add_subplot(grid[:, 0])
+    ax_t = fig.add_subplot(grid[0, 1])
+    ax_n = fig.add_subplot(grid[1, 1], sharex=ax_t)
+    plot_workspace(wmap, ax=ax_map, robot=robot)
+    ax_map.plot(report.poses[:, 0], report.poses[:, 1], "-", color="k", lw=1.2)
+    for status in Status:
+        here = report.status == status
+        if here.any():
+            ax_map.plot(*report.poses[here].T, "o", ms=4, mfc=STATUS_COLOURS[status], mec="k", mew=0.5, ls="", zorder=6)
+    ax_map.plot(*report.poses[0], "k>", ms=9, zorder=7)
+    first = report.first_tipping
+    if first is not None:
+        ax_map.plot(*report.poses[first], "*", color="gold", mec="k", ms=16, zorder=8, label="first tipping")
+        ax_map.legend(loc="upper right", fontsize=8)
+    ax_map.set_title(f"{robot.name}: path over the workspace map", fontsize=9)
+
+    s = report.times if report.times is not None else np.arange(len(report))
+    stable = report.stabilising
+    cables = report.cable_limited
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, cable in enumerate(robot.cables):
+        c = colours[k % len(colours)]
+        ax_t.plot(s, stable.tensions[:, k], "-", color=c, label=cable.name)
+        ax_t.plot(s, np.ma.masked_where(stable.feasible, cables.tensions[:, k]), ":", color=c)
+    t_min, t_max = robot.tension_limits
+    for bound in (t_min.min(), t_max.max()):
+        ax_t.axhline(bound, color="0.6", lw=0.8, ls="--")
+    ax_t.set_ylabel("tension (N)")
+    ax_t.legend(fontsize=7, ncol=min(4, robot.num_cables), loc="upper left")
+    ax_t.set_title("tensions (solid: stabilising; dotted: cable limits only)", fontsize=9)
+    k = 0
+    for j, base in enumerate(robot.bases):
+        if base.fixed:
+            continue
+        for side, name in ((0, "left"), (1, "right")):
+            c = colours[k % len(colours)]
+            k += 1
+            ax_n.plot(s, stable.contact_forces[:, j, side], "-", color=c, label=f"{base.name} {name}")
+            ax_n.plot(s, np.ma.masked_where(stable.feasible, cables.contact_forces[:, j, side]), ":", color=c)
+    ax_n.axhline(0.0, color="k", lw=0.8)
+    for ax in (ax_t, ax_n):
+        for i in np.flatnonzero(report.status != Status.FEASIBLE):
+            half = 0.5 * (s[min(i + 1, len(s) - 1)] - s[max(i - 1, 0)]) / max(1, min(i + 1, len(s) - 1) - max(i - 1, 0))
+            ax.axvspan(s[i] - half, s[i] + half, color=STATUS_COLOURS[Status(int(report.status[i]))], alpha=0.12, lw=0)
+        if first is not None:
+            ax.axvline(s[first], color="goldenrod", lw=1.2)
+    ax_n.set_ylabel("normal contact force (N)")
+    ax_n.set_xlabel("time (s)" if report.times is not None else "waypoint")
+    ax_n.legend(fontsize=7, ncol=2, loc="upper left")
+    ax_n.set_title("contact forces (below 0: the wheel lifts)", fontsize=9)
+    fig.tight_layout()
+    return fig
