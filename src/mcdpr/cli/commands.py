@@ -34,9 +34,7 @@ def cmd_check(args) -> int:
     if robot.wrench_dim > robot.dim:
         from mcdpr.statics.platform import pose_columns
 
-        print(
-            f"  pose: {','.join(pose_columns(robot))}; characteristic length {robot.characteristic_length:g} m"
-        )
+        print(f"  pose: {','.join(pose_columns(robot))}; characteristic length {robot.characteristic_length:g} m")
     print(f"  required wrench set: {len(robot.required_wrench_set)} vertex(es) {robot.required_wrench_set.tolist()} N")
     print(f"  {len(robot.bases)} bases, {robot.num_cables} cables:")
     for base in robot.bases:
@@ -366,7 +364,6 @@ def cmd_simulate(args) -> int:
     return 0
 
 
-
 def aws_nd(robot, args) -> int:
     import numpy as np
 
@@ -517,8 +514,6 @@ def workspace_nd(robot, args, progress) -> int:
     return 0
 
 
-
-
 def register(sub) -> None:
     """Add the analysis commands to the subparsers ``sub``."""
     p = sub.add_parser("check", help="validate a robot file and say what it describes")
@@ -555,14 +550,21 @@ def register(sub) -> None:
     p.add_argument("robot")
     p.add_argument("-o", "--output", help="map picture (.png, .pdf or .svg)")
     p.add_argument(
-        "--resolution", nargs="+", type=positive_int, default=(500, 300), metavar="N",
+        "--resolution",
+        nargs="+",
+        type=positive_int,
+        default=(500, 300),
+        metavar="N",
         help="cells: NX NY (planar), NX NY [NZ] (spatial; NZ defaults to 30)",
     )
     p.add_argument("--x-range", nargs=2, type=finite, metavar=("XMIN", "XMAX"))
     p.add_argument("--y-range", nargs=2, type=finite, metavar=("YMIN", "YMAX"))
     p.add_argument("--z-range", nargs=2, type=finite, metavar=("ZMIN", "ZMAX"), help="spatial robots only")
     p.add_argument(
-        "--orientation", nargs="+", type=finite, metavar="ANGLE",
+        "--orientation",
+        nargs="+",
+        type=finite,
+        metavar="ANGLE",
         help="fixed platform orientation, rad: theta (planar body) or roll pitch yaw (rigid body)",
     )
     p.add_argument("--method", choices=("minkowski", "hsm", "hull"), default="minkowski")

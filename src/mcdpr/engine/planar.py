@@ -560,9 +560,7 @@ def _margins_chunk(
             sy += corner[j, 1]
             m = _add_zonotope_edges(j, count[j], gx, gy, gn, gkey, gok, edx, edy, enx, eny, eok, key, order, m)
         if direct:
-            value, full, have_dir, e0x, e0y = _zonotope_margin(
-                sx, sy, count, gx, gy, m, enx, eny, eok, required, tol
-            )
+            value, full, have_dir, e0x, e0y = _zonotope_margin(sx, sy, count, gx, gy, m, enx, eny, eok, required, tol)
         else:
             value, full, have_dir, e0x, e0y = _walk_margin(
                 sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required, tol

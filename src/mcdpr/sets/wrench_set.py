@@ -68,8 +68,6 @@ class WrenchSetND(WrenchSet):
         return distance_to_polytope(points * self.scale, self.polytope)
 
 
-
-
 def capacity_margin(available: WrenchSet, required) -> float:
     """Signed capacity margin ``s = min_r min_l (d_l − e_lᵀ r)`` (eq. 41), in N.
 
