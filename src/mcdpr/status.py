@@ -1,4 +1,18 @@
-"""The workspace classes of a pose and the rules that derive them from the capacity margins."""
+"""The workspace classes of a pose, their one order of severity, and the rules that derive them.
+
+Two orders matter and they are kept apart:
+
+- the **code** of a class (`Status` value, an int) is a stable identifier: saved maps (``.npz``,
+  JSON) store codes, and a code keeps its meaning forever (``INFEASIBLE=0``, ``TIPPING=1``,
+  ``FEASIBLE=2``, ``SLIPPING=3``). New classes get new codes.
+- the **severity** of a class is `SEVERITY`, worst first. Every comparison of classes uses it:
+  ``Status`` comparisons (``<``, ``>``, `sorted`, `min`, `max`), `Status.rank`, and the
+  vectorised `rank`, `worst_of` and `classify_nd`. A smaller rank is worse.
+
+Adding a class is a one-place change: give it a new code in `Status` and put it in `SEVERITY`
+(a test checks that every class is in it exactly once); `classify_nd` then places it by rank,
+and reports (`REPORT_ORDER`), legends and colour maps follow.
+"""
 
 from __future__ import annotations
 
@@ -8,11 +22,11 @@ import numpy as np
 
 
 class Status(IntEnum):
-    """Workspace class of a pose (Fig. 7b).
+    """Workspace class of a pose (Fig. 7b), ordered by severity (`SEVERITY`), not by code.
 
-    Codes 0-2 are the planar classes, ordered from worst to best. ``SLIPPING`` (3) was added for
-    robots that model wheel slip (`mcdpr.evaluation_nd`); it never occurs without friction. In
-    severity it lies between ``TIPPING`` and ``FEASIBLE``.
+    ``Status.TIPPING < Status.SLIPPING < Status.FEASIBLE`` (worse is smaller); the integer
+    values are stable identifiers for files. Arrays of codes compare by code: rank them with
+    `rank` (or use `worst_of`) before comparing.
     """
 
     INFEASIBLE = 0
@@ -28,27 +42,119 @@ class Status(IntEnum):
     def label(self) -> str:
         return self.name.lower()
 
+    @property
+    def rank(self) -> int:
+        """Position in `SEVERITY`: 0 for the worst class, ``len(Status) - 1`` for feasible."""
+        return int(_RANK[self.value])
 
-STATUS_LABELS = np.array([s.label for s in Status])
-REPORT_ORDER = (Status.FEASIBLE, Status.SLIPPING, Status.TIPPING, Status.INFEASIBLE)
-"""The order in which classes are reported (best first)."""
+    def _other_rank(self, other):
+        if isinstance(other, Status):
+            return other.rank
+        if isinstance(other, (int, np.integer)) and not isinstance(other, bool):
+            return Status(int(other)).rank
+        return None
+
+    def __lt__(self, other):
+        r = self._other_rank(other)
+        return NotImplemented if r is None else self.rank < r
+
+    def __le__(self, other):
+        r = self._other_rank(other)
+        return NotImplemented if r is None else self.rank <= r
+
+    def __gt__(self, other):
+        r = self._other_rank(other)
+        return NotImplemented if r is None else self.rank > r
+
+    def __ge__(self, other):
+        r = self._other_rank(other)
+        return NotImplemented if r is None else self.rank >= r
+
+
+SEVERITY: tuple[Status, ...] = (Status.INFEASIBLE, Status.TIPPING, Status.SLIPPING, Status.FEASIBLE)
+"""Every class, worst first: the one order of severity. Add a new class here, at its place."""
+
+_RANK = np.full(max(int(s) for s in Status) + 1, -1, dtype=np.int8)
+_RANK[[int(s) for s in SEVERITY]] = np.arange(len(SEVERITY))
+_CODE_OF_RANK = np.array([int(s) for s in SEVERITY], dtype=np.int8)
+if sorted(map(int, SEVERITY)) != sorted(map(int, Status)):  # pragma: no cover - guards an edit of this file
+    raise RuntimeError("mcdpr.status.SEVERITY must list every Status exactly once")
+
+STATUS_LABELS = np.array([s.label for s in sorted(Status, key=int)])
+"""Labels indexed by code: ``STATUS_LABELS[codes]``."""
+REPORT_ORDER: tuple[Status, ...] = tuple(reversed(SEVERITY))
+"""The order in which classes are reported: best first (`SEVERITY` reversed)."""
+
+
+def rank(codes) -> np.ndarray:
+    """The severity rank (int8, 0 = worst) of each `Status` code of an array."""
+    codes = np.asarray(codes)
+    if codes.size and (codes.min() < 0 or codes.max() >= len(_RANK) or (_RANK[codes] < 0).any()):
+        raise ValueError(f"not a Status code: {codes[(codes < 0) | (codes >= len(_RANK))].ravel()[:1].tolist()}")
+    return _RANK[codes]
+
+
+def from_rank(ranks) -> np.ndarray:
+    """The `Status` codes (int8) of severity ranks: the inverse of `rank`."""
+    return _CODE_OF_RANK[np.asarray(ranks)]
+
+
+def worst_of(*codes, axis=None) -> np.ndarray:
+    """The worst class: of several code arrays (broadcast, element-wise), or of one along ``axis``.
+
+    ``worst_of(a, b)`` is element-wise; ``worst_of(a, axis=0)`` reduces (``axis=None``: all).
+    Returns int8 `Status` codes.
+    """
+    if len(codes) == 1:
+        return from_rank(rank(codes[0]).min(axis=axis))
+    return from_rank(np.minimum.reduce(np.broadcast_arrays(*(rank(c) for c in codes))))
+
+
+def best_of(*codes, axis=None) -> np.ndarray:
+    """The best class, like `worst_of`."""
+    if len(codes) == 1:
+        return from_rank(rank(codes[0]).max(axis=axis))
+    return from_rank(np.maximum.reduce(np.broadcast_arrays(*(rank(c) for c in codes))))
+
+
+def classify_conditions(shape, conditions) -> np.ndarray:
+    """`Status` codes (int8) of poses from failed conditions.
+
+    ``conditions`` is a sequence of ``(status, failed)`` pairs: ``failed`` a boolean array (or
+    None: never fails) of ``shape``, true where the pose is at best ``status``. A pose takes the
+    worst class of the conditions it fails, `FEASIBLE` if none; the order of the pairs does not
+    matter.
+    """
+    out = np.full(shape, Status.FEASIBLE.rank, dtype=np.int8)
+    for status, failed in conditions:
+        if failed is None:
+            continue
+        out = np.where(np.asarray(failed), np.minimum(out, Status(status).rank), out)
+    return from_rank(out)
 
 
 def classify(margin: np.ndarray, cable_margin: np.ndarray) -> np.ndarray:
     """Workspace classes from the two margins: feasible if ``margin ≥ 0``, tipping if only
     ``cable_margin ≥ 0``, else infeasible. Returns `Status` codes as int8."""
-    margin = np.asarray(margin)
-    status = np.where(np.asarray(cable_margin) >= 0, Status.TIPPING, Status.INFEASIBLE)
-    return np.where(margin >= 0, Status.FEASIBLE, status).astype(np.int8)
+    return classify_nd(margin, cable_margin)
 
 
 def classify_nd(margin, cable_margin, tipping_margin=None) -> np.ndarray:
-    """`Status` codes (int8) from the margins, in the order of precedence of this module."""
+    """`Status` codes (int8) from the margins: each negative margin rules out a class.
+
+    ``cable_margin < 0``: infeasible; ``tipping_margin < 0`` (with friction; ``margin`` when
+    None): tipping; ``margin < 0`` (tension limits, tipping and slip): slipping if the robot
+    models slip (``tipping_margin`` given), else tipping. The worst applies (`SEVERITY`).
+    """
     margin = np.asarray(margin)
     cable_margin = np.asarray(cable_margin)
-    tipping_margin = margin if tipping_margin is None else np.asarray(tipping_margin)
-    status = np.full(margin.shape, Status.FEASIBLE, dtype=np.int8)
-    status[margin < 0] = Status.SLIPPING
-    status[tipping_margin < 0] = Status.TIPPING
-    status[cable_margin < 0] = Status.INFEASIBLE
-    return status
+    # ``~(m >= 0)``: a NaN margin (never produced on purpose) fails, it does not pass.
+    if tipping_margin is None:
+        slip_or_tip = (Status.TIPPING, ~(margin >= 0))
+        tipping = None
+    else:
+        slip_or_tip = (Status.SLIPPING, ~(margin >= 0))
+        tipping = ~(np.asarray(tipping_margin) >= 0)
+    return classify_conditions(
+        margin.shape, [(Status.INFEASIBLE, ~(cable_margin >= 0)), (Status.TIPPING, tipping), slip_or_tip]
+    )

@@ -98,6 +98,11 @@ def compute_workspace(
     after each), with the same engine as `evaluate`.
     """
     if not robot.is_planar_point:
+        if method != "minkowski":
+            raise McdprError(
+                f"{robot.name}: method {method!r}: maps of this robot kind use the exact compiled kernel; "
+                "'hsm' and 'hull' maps are for planar point-mass robots"
+            )
         # Planar bodies and planar robots with friction: classes by the exact n-D kernel (no
         # margins); spatial robots have 3-D maps (`mcdpr.analysis.workspace.compute_volume_map`).
         return compute_planar_map(robot, x_range=x_range, y_range=y_range, resolution=resolution, progress=progress)

@@ -444,6 +444,12 @@ def workspace_nd(robot, args, progress) -> int:
     from mcdpr.analysis.workspace import compute_planar_map, compute_volume_map
     from mcdpr.errors import McdprError
 
+    if args.method != "minkowski":
+        raise McdprError(
+            f"{args.robot}: --method {args.method}: maps of {robot.name} ({robot.end_effector_kind}, "
+            f"{robot.dim}-D{', friction' if robot.has_friction else ''}) use the exact compiled kernel; "
+            "--method hsm and hull are for planar point-mass robots"
+        )
     for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.save, (".npz",)), (args.json, (".json",))):
         if path:
             check_output_path(path, suffixes)

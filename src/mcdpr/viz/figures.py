@@ -15,7 +15,7 @@ import mcdpr.viz.plots as plots
 from mcdpr.model.robot import Robot
 from mcdpr.sets.planar import compute_available_wrench_set, hyperplanes, tension_spaces
 from mcdpr.status import Status
-from mcdpr.viz.plots import STATUS_COLOURS, STATUS_TEXT
+from mcdpr.viz.plots import STATUS_COLOURS, STATUS_TEXT, legend_classes, status_colormap
 
 A1_COLOUR = "0.15"
 A2_COLOUR = "#2ca02c"
@@ -254,7 +254,6 @@ def plot_footprints(robot: Robot, *, ax):
 def figure_volume_slices(robot: Robot, vmap, heights=None):
     """Horizontal slices of a `VolumeMap` at a few heights (default: four, evenly spread)."""
     import matplotlib.pyplot as plt
-    from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
     if heights is None:
@@ -262,7 +261,7 @@ def figure_volume_slices(robot: Robot, vmap, heights=None):
     e = vmap.extent
     aspect = (e[3] - e[2]) / (e[1] - e[0])
     fig, axes = plt.subplots(1, len(heights), figsize=(3.2 * len(heights), 3.2 * aspect + 1.4), squeeze=False)
-    cmap = ListedColormap([STATUS_COLOURS[s] for s in Status])
+    cmap, vmin, vmax = status_colormap()
     for ax, z in zip(axes[0], heights, strict=True):
         sl = vmap.slice_at(z)
         k = int(np.argmin(np.abs(vmap.z - z)))
@@ -271,8 +270,8 @@ def figure_volume_slices(robot: Robot, vmap, heights=None):
             origin="lower",
             extent=sl.extent,
             cmap=cmap,
-            vmin=-0.5,
-            vmax=len(Status) - 0.5,
+            vmin=vmin,
+            vmax=vmax,
             interpolation="nearest",
             aspect="equal",
         )
@@ -283,8 +282,7 @@ def figure_volume_slices(robot: Robot, vmap, heights=None):
         ax.set_xlabel("x (m)", fontsize=8)
         ax.tick_params(labelsize=7)
     axes[0][0].set_ylabel("y (m)", fontsize=8)
-    shown = [s for s in (Status.FEASIBLE, Status.SLIPPING, Status.TIPPING, Status.INFEASIBLE)]
-    shown = [s for s in shown if s != Status.SLIPPING or vmap.models_slip]
+    shown = legend_classes(vmap.models_slip)
     fig.legend(
         handles=[Patch(color=STATUS_COLOURS[s], label=STATUS_TEXT[s]) for s in shown],
         loc="lower center",

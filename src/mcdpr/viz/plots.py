@@ -11,7 +11,7 @@ from mcdpr.model.robot import Robot
 from mcdpr.sets.planar import Hyperplanes, WrenchSet
 from mcdpr.sets.tensions import TensionSpace
 from mcdpr.sim.mujoco import TILT_THRESHOLD_DEG
-from mcdpr.status import Status
+from mcdpr.status import REPORT_ORDER, Status
 
 STATUS_COLOURS = {
     Status.FEASIBLE: "#2ca02c",
@@ -25,6 +25,20 @@ STATUS_TEXT = {
     Status.INFEASIBLE: "cables cannot hold it",
     Status.SLIPPING: "a base slips",
 }
+
+
+def status_colormap():
+    """The colour map of `Status` codes (index = code), for ``imshow(..., vmin=-0.5, vmax=n - 0.5)``."""
+    from matplotlib.colors import ListedColormap
+
+    codes = sorted(Status, key=int)
+    return ListedColormap([STATUS_COLOURS[s] for s in codes]), -0.5, len(codes) - 0.5
+
+
+def legend_classes(models_slip: bool) -> list[Status]:
+    """The classes a map's legend lists, best first (`mcdpr.status.REPORT_ORDER`); ``slipping``
+    only for robots that model slip."""
+    return [s for s in REPORT_ORDER if s != Status.SLIPPING or models_slip]
 
 
 def _axes(ax):
@@ -196,18 +210,17 @@ def plot_tension_space(ts: TensionSpace, box: TensionSpace | None = None, *, ax=
 
 def plot_workspace(wmap, *, ax=None, robot: Robot | None = None, legend=True):
     """The workspace map in three classes (Fig. 7b), with the robot drawn over it when given."""
-    from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
     ax = _axes(ax)
-    cmap = ListedColormap([STATUS_COLOURS[s] for s in Status])
+    cmap, vmin, vmax = status_colormap()
     image = ax.imshow(
         wmap.status,
         origin="lower",
         extent=wmap.extent,
         cmap=cmap,
-        vmin=-0.5,
-        vmax=len(Status) - 0.5,
+        vmin=vmin,
+        vmax=vmax,
         interpolation="nearest",
         aspect="equal",
     )
@@ -217,8 +230,7 @@ def plot_workspace(wmap, *, ax=None, robot: Robot | None = None, legend=True):
         ax.set_xlim(wmap.extent[0], wmap.extent[1])
         ax.set_ylim(min(wmap.extent[2], -0.05), wmap.extent[3])
     if legend:
-        order = (Status.FEASIBLE, Status.SLIPPING, Status.TIPPING, Status.INFEASIBLE)
-        shown = [s for s in order if s != Status.SLIPPING or getattr(wmap, "models_slip", False)]
+        shown = legend_classes(getattr(wmap, "models_slip", False))
         handles = [Patch(color=STATUS_COLOURS[s], label=STATUS_TEXT[s]) for s in shown]
         artists.append(
             ax.legend(
