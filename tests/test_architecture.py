@@ -14,7 +14,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "mcdpr"
 
 # The stages of the pipeline, top to bottom; a module may import its own stage and those below.
-STAGES = ("cli", "viz", "sim", "analysis", "engine", "sets", "statics", "model", "status", "_files", "errors")
+STAGES = ("cli", "viewer", "viz", "sim", "analysis", "engine", "sets", "statics", "model", "status", "_files", "errors")
 
 
 def _module_name(path: Path) -> str:

@@ -18,7 +18,7 @@ _PUBLIC = {
     "errors": ("McdprError", "PoseError", "RobotFileError"),
     "status": ("Status",),
     "model.robot": ("Base", "Cable", "Robot"),
-    "model.file": ("example_path", "load_robot", "robot_from_dict", "robot_json_schema"),
+    "model.file": ("example_path", "load_robot", "robot_from_dict", "robot_json_schema", "robot_mapping_from_text"),
     "statics.planar": (
         "is_stable",
         "tipping_constraints",

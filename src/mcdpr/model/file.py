@@ -204,25 +204,44 @@ def _load_mapping(path: Path):
         raise RobotFileError(str(path), "", "is not UTF-8 text") from None
     except OSError as error:
         raise RobotFileError(str(path), "", error.strerror or "cannot be read") from None
+    return _parse_mapping(text, path=str(path), json_format=path.suffix.lower() == ".json")
+
+
+def _parse_mapping(text: str, *, path: str, json_format: bool):
+    """The mapping held by the text of a robot file (JSON if ``json_format``, else YAML)."""
     try:
-        if path.suffix.lower() == ".json":
+        if json_format:
             data = json.loads(text)
         else:
             data = yaml.safe_load(text)
     except json.JSONDecodeError as error:
-        raise RobotFileError(str(path), f"line {error.lineno}", f"invalid JSON: {error.msg}") from None
+        raise RobotFileError(path, f"line {error.lineno}", f"invalid JSON: {error.msg}") from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark is not None else ""
         problem = getattr(error, "problem", None) or "invalid YAML"
-        raise RobotFileError(str(path), where, f"invalid YAML: {problem}") from None
+        raise RobotFileError(path, where, f"invalid YAML: {problem}") from None
     except RecursionError:
-        raise RobotFileError(str(path), "", "nested too deeply") from None
+        raise RobotFileError(path, "", "nested too deeply") from None
     except ValueError as error:  # e.g. an integer of more than 4300 digits (int_max_str_digits)
-        raise RobotFileError(str(path), "", f"cannot be read: {error}") from None
+        raise RobotFileError(path, "", f"cannot be read: {error}") from None
     if not isinstance(data, dict):
-        raise RobotFileError(str(path), "", "the file must hold a mapping with keys name, end_effector, bases")
+        raise RobotFileError(path, "", "the file must hold a mapping with keys name, end_effector, bases")
     return data
+
+
+def robot_mapping_from_text(text: str, *, path: str = "<robot>") -> dict:
+    """The mapping of a robot file given as text (YAML, of which JSON is a subset), not yet validated.
+
+    ``path`` names the source in error messages; a name ending in ``.json`` is read as strict JSON.
+    Pass the mapping to `robot_from_dict` to validate it.
+
+    Raises
+    ------
+    RobotFileError
+        For text that is not YAML/JSON or does not hold a mapping.
+    """
+    return _parse_mapping(text, path=path, json_format=path.lower().endswith(".json"))
 
 
 def robot_from_dict(data: dict, *, path: str = "<robot>") -> Robot:

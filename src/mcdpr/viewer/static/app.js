@@ -1,0 +1,817 @@
+// mcdpr view: the page. It draws what the server sends and sends what the user changes; it holds
+// no physics. Frames carry the seq of the last change they include; a frame is drawn only if it
+// is newer than the one on screen.
+"use strict";
+
+const COLOURS = { 0: [214, 39, 40], 1: [31, 95, 191], 2: [44, 160, 44], 3: [255, 159, 28] };
+const LABELS = { 0: "infeasible", 1: "tipping", 2: "feasible", 3: "slipping" };
+const ORDER = ["feasible", "slipping", "tipping", "infeasible"];
+const CODE = { infeasible: 0, tipping: 1, feasible: 2, slipping: 3 };
+
+const canvas = document.getElementById("scene");
+const ctx = canvas.getContext("2d");
+const viewer = {
+  frames: [], // seq of every frame drawn, in order
+  latencies: [], // ms from sending a change to drawing the frame that includes it
+  sent: 0,
+  header: null,
+  errors: {}, // control field -> message
+  connected: false,
+};
+window.mcdprViewer = viewer;
+
+let socket = null;
+let seq = 0;
+const sentAt = new Map();
+let frame = null; // {header, arrays}
+let mapImage = null; // offscreen canvas of the planar map
+let sliceImages = [];
+let transform = null; // planar world -> canvas pixels
+let camera = { az: -0.6, el: 0.5, zoom: 1 };
+let drag = null;
+let structureKey = "";
+
+// ---------------------------------------------------------------------------- connection
+
+function connect() {
+  const url = (location.protocol === "https:" ? "wss://" : "ws://") + location.host + "/ws";
+  socket = new WebSocket(url);
+  socket.binaryType = "arraybuffer";
+  socket.onopen = () => { viewer.connected = true; };
+  socket.onclose = () => {
+    viewer.connected = false;
+    setStatus("connection to the server closed; restart `mcdpr view` and reload the page");
+  };
+  socket.onmessage = (event) => {
+    if (typeof event.data === "string") {
+      const msg = JSON.parse(event.data);
+      if (msg.type === "download") saveText(msg.name, msg.text);
+      return;
+    }
+    receive(decode(event.data));
+  };
+}
+
+function send(change) {
+  if (!socket || socket.readyState !== WebSocket.OPEN) {
+    showErrors({ connection: "not connected to the server" });
+    return;
+  }
+  seq += 1;
+  change.seq = seq;
+  sentAt.set(seq, performance.now());
+  viewer.sent = seq;
+  socket.send(JSON.stringify(change));
+}
+
+function setField(field, value) { send({ op: "set", field, value }); }
+
+function decode(buffer) {
+  const view = new DataView(buffer);
+  const n = view.getUint32(0, true);
+  const header = JSON.parse(new TextDecoder().decode(new Uint8Array(buffer, 4, n)));
+  const base = 4 + n;
+  const arrays = {};
+  for (const a of header.arrays) {
+    const count = a.shape.reduce((x, y) => x * y, 1);
+    const Type = a.dtype === "float32" ? Float32Array : Uint8Array;
+    arrays[a.name] = new Type(buffer, base + a.offset, count);
+  }
+  return { header, arrays };
+}
+
+function receive(next) {
+  const h = next.header;
+  const last = viewer.frames.length ? viewer.frames[viewer.frames.length - 1] : -1;
+  if (h.seq !== null && h.seq < last) return; // older than what is shown: never drawn
+  frame = next;
+  viewer.header = h;
+  for (const f of h.accepted) delete viewer.errors[f];
+  for (const r of h.rejected) viewer.errors[r.field || "change"] = r.message;
+  buildImages();
+  updatePanel();
+  draw();
+  const s = h.seq === null ? last : h.seq;
+  viewer.frames.push(s);
+  if (sentAt.has(s)) {
+    viewer.latencies.push(performance.now() - sentAt.get(s));
+    for (const k of sentAt.keys()) if (k <= s) sentAt.delete(k);
+  }
+  const lat = viewer.latencies.length ? ` · latency ${viewer.latencies[viewer.latencies.length - 1].toFixed(0)} ms` : "";
+  setStatus(`frame ${s} · analysis ${(1000 * h.map_seconds).toFixed(0)} ms${lat}`);
+}
+
+function setStatus(text) { document.getElementById("status-line").textContent = text; }
+
+function saveText(name, text) {
+  const url = URL.createObjectURL(new Blob([text], { type: "application/x-yaml" }));
+  const a = document.createElement("a");
+  a.href = url;
+  a.download = name;
+  document.body.appendChild(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 1000);
+}
+
+// ---------------------------------------------------------------------------- images
+
+function classImage(status, nx, ny, alpha) {
+  const off = document.createElement("canvas");
+  off.width = nx;
+  off.height = ny;
+  const octx = off.getContext("2d");
+  const img = octx.createImageData(nx, ny);
+  for (let i = 0; i < ny; i++) {
+    const row = (ny - 1 - i) * nx; // image row 0 is the top: the largest y
+    for (let k = 0; k < nx; k++) {
+      const c = COLOURS[status[i * nx + k]];
+      const o = 4 * (row + k);
+      img.data[o] = c[0]; img.data[o + 1] = c[1]; img.data[o + 2] = c[2];
+      img.data[o + 3] = alpha[status[i * nx + k]];
+    }
+  }
+  octx.putImageData(img, 0, 0);
+  return off;
+}
+
+function marginColour(m, lo, hi) {
+  // Diverging: red below zero (scaled by the most negative finite margin), blue above (by the largest).
+  if (m === -Infinity) return [68, 68, 68];
+  const stops = m < 0
+    ? [[247, 247, 247], [178, 24, 43]]
+    : [[247, 247, 247], [33, 102, 172]];
+  const t = m < 0 ? Math.min(1, lo < 0 ? m / lo : 1) : Math.min(1, hi > 0 ? m / hi : 0);
+  const s = Math.sqrt(t);
+  return stops[0].map((a, j) => Math.round(a + (stops[1][j] - a) * s));
+}
+
+function marginImage(margin, nx, ny, lo, hi) {
+  const off = document.createElement("canvas");
+  off.width = nx;
+  off.height = ny;
+  const octx = off.getContext("2d");
+  const img = octx.createImageData(nx, ny);
+  for (let i = 0; i < ny; i++) {
+    const row = (ny - 1 - i) * nx;
+    for (let k = 0; k < nx; k++) {
+      const c = marginColour(margin[i * nx + k], lo, hi);
+      const o = 4 * (row + k);
+      img.data[o] = c[0]; img.data[o + 1] = c[1]; img.data[o + 2] = c[2]; img.data[o + 3] = 255;
+    }
+  }
+  octx.putImageData(img, 0, 0);
+  return off;
+}
+
+function buildImages() {
+  const h = frame.header;
+  if (h.robot.dim === 2) {
+    const [ny, nx] = h.map.shape;
+    if (h.view.mode === "margin" && frame.arrays.margin) {
+      mapImage = marginImage(frame.arrays.margin, nx, ny, h.map.margin.min, h.map.margin.max);
+    } else {
+      mapImage = classImage(frame.arrays.status, nx, ny, { 0: 110, 1: 150, 2: 160, 3: 160 });
+    }
+    sliceImages = [];
+  } else {
+    mapImage = null;
+    sliceImages = h.slices.map((s, k) => classImage(frame.arrays["slice" + k], s.shape[1], s.shape[0],
+      { 0: 28, 1: 150, 2: 185, 3: 170 }));
+  }
+}
+
+// ---------------------------------------------------------------------------- planar drawing
+
+function resize() {
+  const r = canvas.getBoundingClientRect();
+  const dpr = window.devicePixelRatio || 1;
+  canvas.width = Math.max(1, Math.round(r.width * dpr));
+  canvas.height = Math.max(1, Math.round(r.height * dpr));
+  if (frame) draw();
+}
+
+function planarTransform(h) {
+  const [x0, x1] = h.view.x_range;
+  const [y0, y1] = h.view.y_range;
+  const pad = 0.08 * Math.max(x1 - x0, y1 - y0);
+  const wx0 = x0 - pad, wx1 = x1 + pad, wy0 = y0 - pad, wy1 = y1 + 0.4 * pad;
+  const dpr = window.devicePixelRatio || 1;
+  const W = canvas.width, H = canvas.height;
+  const s = Math.min(W / (wx1 - wx0), H / (wy1 - wy0));
+  const ox = (W - s * (wx1 - wx0)) / 2 - s * wx0;
+  const oy = (H - s * (wy1 - wy0)) / 2 + s * wy1;
+  return {
+    s, dpr,
+    px: (x) => ox + s * x,
+    py: (y) => oy - s * y,
+    wx: (px) => (px - ox) / s,
+    wy: (py) => (oy - py) / s,
+  };
+}
+
+function baseBox(T, base, ground) {
+  const xs = base.contacts.map((c) => c[0]);
+  const top = ground + chassisHeight(base, ground);
+  return { x0: T.px(Math.min(...xs)), x1: T.px(Math.max(...xs)), y0: T.py(top), y1: T.py(ground) };
+}
+
+function chassisHeight(base, ground) {
+  return Math.max(0.04, Math.min(0.12, 0.6 * (base.center_of_mass[1] - ground)));
+}
+
+function drawPlanar() {
+  const h = frame.header;
+  const T = planarTransform(h);
+  transform = T;
+  const W = canvas.width, H = canvas.height, u = T.dpr;
+  ctx.setTransform(1, 0, 0, 1, 0, 0);
+  ctx.clearRect(0, 0, W, H);
+  ctx.fillStyle = "#fff";
+  ctx.fillRect(0, 0, W, H);
+  const [x0, x1, y0, y1] = h.map.extent;
+  ctx.imageSmoothingEnabled = false;
+  ctx.drawImage(mapImage, T.px(x0), T.py(y1), T.px(x1) - T.px(x0), T.py(y0) - T.py(y1));
+  ctx.strokeStyle = "#999";
+  ctx.lineWidth = u;
+  ctx.strokeRect(T.px(x0), T.py(y1), T.px(x1) - T.px(x0), T.py(y0) - T.py(y1));
+  drawAxes(T, h.map.extent);
+  const robot = h.robot;
+  const ground = Math.min(...robot.bases.flatMap((b) => b.contacts.map((c) => c[1])));
+  ctx.strokeStyle = "#777";
+  ctx.lineWidth = 1.5 * u;
+  ctx.beginPath(); ctx.moveTo(0, T.py(ground)); ctx.lineTo(W, T.py(ground)); ctx.stroke();
+  const pose = h.pose && !h.pose.error ? h.pose : null;
+  const tipping = new Set(pose ? pose.tipping_bases : []);
+  const target = h.pose ? h.pose.pose : null;
+  // cables
+  if (target) {
+    for (const b of robot.bases) for (const c of b.cables) {
+      ctx.strokeStyle = "#111"; ctx.lineWidth = 1.2 * u;
+      ctx.beginPath(); ctx.moveTo(T.px(c.exit_point[0]), T.py(c.exit_point[1]));
+      ctx.lineTo(T.px(target[0]), T.py(target[1])); ctx.stroke();
+    }
+  }
+  robot.bases.forEach((b, j) => {
+    const box = baseBox(T, b, ground);
+    ctx.fillStyle = b.fixed ? "#c8c8c8" : "#dcdcdc";
+    ctx.strokeStyle = tipping.has(j) ? "#d62728" : "#333";
+    ctx.lineWidth = (tipping.has(j) ? 3 : 1.5) * u;
+    ctx.fillRect(box.x0, box.y0, box.x1 - box.x0, box.y1 - box.y0);
+    ctx.strokeRect(box.x0, box.y0, box.x1 - box.x0, box.y1 - box.y0);
+    for (const c of b.cables) { // masts
+      const ax = T.px(c.exit_point[0]);
+      ctx.strokeStyle = "#555"; ctx.lineWidth = 2.5 * u;
+      ctx.beginPath(); ctx.moveTo(Math.min(Math.max(ax, box.x0), box.x1), box.y0);
+      ctx.lineTo(ax, T.py(c.exit_point[1])); ctx.stroke();
+    }
+    for (const c of b.contacts) { // wheels
+      ctx.fillStyle = "#333";
+      ctx.beginPath(); ctx.arc(T.px(c[0]), T.py(c[1]) - 4 * u, 4 * u, 0, 2 * Math.PI); ctx.fill();
+    }
+    if (!b.fixed) { // centre of gravity
+      const gx = T.px(b.center_of_mass[0]), gy = T.py(b.center_of_mass[1]), r = 5 * u;
+      ctx.fillStyle = "#fff"; ctx.strokeStyle = "#000"; ctx.lineWidth = u;
+      ctx.beginPath(); ctx.arc(gx, gy, r, 0, 2 * Math.PI); ctx.fill(); ctx.stroke();
+      ctx.fillStyle = "#000";
+      ctx.beginPath(); ctx.moveTo(gx, gy); ctx.arc(gx, gy, r, 0, Math.PI / 2); ctx.fill();
+      ctx.beginPath(); ctx.moveTo(gx, gy); ctx.arc(gx, gy, r, Math.PI, 1.5 * Math.PI); ctx.fill();
+    }
+    for (const c of b.cables) { // exit points: drag handles
+      const ex = T.px(c.exit_point[0]), ey = T.py(c.exit_point[1]);
+      ctx.fillStyle = "#000";
+      ctx.fillRect(ex - 4 * u, ey - 4 * u, 8 * u, 8 * u);
+      label(c.name, ex + 6 * u, ey - 5 * u, "#000");
+    }
+    const name = b.name + (b.fixed ? " (fixed)" : "") + (tipping.has(j) ? " tips" : "");
+    label(name, box.x0, T.py(ground) + 16 * u, tipping.has(j) ? "#d62728" : "#000");
+  });
+  if (target) {
+    const px = T.px(target[0]), py = T.py(target[1]);
+    ctx.fillStyle = "#000"; ctx.strokeStyle = "#fff"; ctx.lineWidth = 1.5 * u;
+    ctx.beginPath(); ctx.arc(px, py, 5 * u, 0, 2 * Math.PI); ctx.fill(); ctx.stroke();
+    label("P", px + 7 * u, py - 7 * u, "#000");
+  }
+}
+
+function label(text, x, y, colour) {
+  const u = window.devicePixelRatio || 1;
+  ctx.font = `${12 * u}px system-ui, sans-serif`;
+  ctx.lineWidth = 3 * u;
+  ctx.strokeStyle = "#ffffffd0";
+  ctx.strokeText(text, x, y);
+  ctx.fillStyle = colour;
+  ctx.fillText(text, x, y);
+}
+
+function niceStep(span, count) {
+  const raw = span / count;
+  const p = Math.pow(10, Math.floor(Math.log10(raw)));
+  for (const m of [1, 2, 5, 10]) if (m * p >= raw) return m * p;
+  return 10 * p;
+}
+
+function drawAxes(T, extent) {
+  const [x0, x1, y0, y1] = extent;
+  const u = T.dpr;
+  ctx.fillStyle = "#333";
+  ctx.font = `${11 * u}px system-ui, sans-serif`;
+  const sx = niceStep(x1 - x0, 8), sy = niceStep(y1 - y0, 6);
+  ctx.strokeStyle = "#999"; ctx.lineWidth = u;
+  for (let x = Math.ceil(x0 / sx) * sx; x <= x1 + 1e-9; x += sx) {
+    ctx.beginPath(); ctx.moveTo(T.px(x), T.py(y1)); ctx.lineTo(T.px(x), T.py(y1) - 5 * u); ctx.stroke();
+    ctx.fillText(x.toFixed(sx < 1 ? 1 : 0), T.px(x) - 8 * u, T.py(y1) - 8 * u);
+  }
+  for (let y = Math.ceil(y0 / sy) * sy; y <= y1 + 1e-9; y += sy) {
+    ctx.beginPath(); ctx.moveTo(T.px(x1), T.py(y)); ctx.lineTo(T.px(x1) + 5 * u, T.py(y)); ctx.stroke();
+    ctx.fillText(y.toFixed(sy < 1 ? 1 : 0), T.px(x1) + 8 * u, T.py(y) + 4 * u);
+  }
+  ctx.fillText("x (m)", T.px(x1) - 34 * u, T.py(y1) - 22 * u);
+  ctx.fillText("y (m)", T.px(x1) + 8 * u, T.py(y1) - 22 * u);
+}
+
+// ---------------------------------------------------------------------------- spatial drawing
+
+function spatialProjection(h) {
+  const [x0, x1] = h.view.x_range, [y0, y1] = h.view.y_range;
+  const top = Math.max(...h.robot.bases.flatMap((b) => b.cables.map((c) => c.exit_point[2])), ...h.view.slices);
+  const centre = [(x0 + x1) / 2, (y0 + y1) / 2, top / 2];
+  const radius = 0.5 * Math.hypot(x1 - x0, y1 - y0, top);
+  const W = canvas.width, H = canvas.height;
+  const s = camera.zoom * 0.9 * Math.min(W, H) / (2 * radius);
+  const ca = Math.cos(camera.az), sa = Math.sin(camera.az), ce = Math.cos(camera.el), se = Math.sin(camera.el);
+  const cx = W / 2, cy = H / 2;
+  const P = (p) => {
+    const X = p[0] - centre[0], Y = p[1] - centre[1], Z = p[2] - centre[2];
+    const u = ca * X + sa * Y, d = -sa * X + ca * Y;
+    return [cx + s * u, cy - s * (Z * ce + d * se), d * ce - Z * se];
+  };
+  // The ground point z = 0 under a canvas pixel (the inverse of P on that plane).
+  const ground = (px, py) => {
+    const u = (px - cx) / s;
+    const v = (cy - py) / s + centre[2] * ce; // Z = -centre[2] on the ground
+    const d = v / se;
+    return [ca * u - sa * d + centre[0], sa * u + ca * d + centre[1]];
+  };
+  return { P, ground, s, ca, sa, ce, se, cx, cy, centre };
+}
+
+function poly3(points, fill, stroke, width) {
+  const u = window.devicePixelRatio || 1;
+  ctx.beginPath();
+  points.forEach((p, k) => (k ? ctx.lineTo(p[0], p[1]) : ctx.moveTo(p[0], p[1])));
+  ctx.closePath();
+  if (fill) { ctx.fillStyle = fill; ctx.fill(); }
+  if (stroke) { ctx.strokeStyle = stroke; ctx.lineWidth = (width || 1) * u; ctx.stroke(); }
+}
+
+function line3(a, b, colour, width) {
+  const u = window.devicePixelRatio || 1;
+  ctx.strokeStyle = colour; ctx.lineWidth = width * u;
+  ctx.beginPath(); ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]); ctx.stroke();
+}
+
+function rotation(roll, pitch, yaw) {
+  const cr = Math.cos(roll), sr = Math.sin(roll), cp = Math.cos(pitch), sp = Math.sin(pitch);
+  const cy = Math.cos(yaw), sy = Math.sin(yaw);
+  return [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+    [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+    [-sp, cp * sr, cp * cr]];
+}
+
+function drawSpatial() {
+  const h = frame.header;
+  const V = spatialProjection(h);
+  transform = V;
+  const W = canvas.width, H = canvas.height, u = window.devicePixelRatio || 1;
+  ctx.setTransform(1, 0, 0, 1, 0, 0);
+  ctx.fillStyle = "#fff";
+  ctx.fillRect(0, 0, W, H);
+  const [x0, x1] = h.view.x_range, [y0, y1] = h.view.y_range;
+  // ground grid
+  const step = niceStep(Math.max(x1 - x0, y1 - y0), 8);
+  for (let x = Math.ceil(x0 / step) * step; x <= x1 + 1e-9; x += step) line3(V.P([x, y0, 0]), V.P([x, y1, 0]), "#e0e0e0", 1);
+  for (let y = Math.ceil(y0 / step) * step; y <= y1 + 1e-9; y += step) line3(V.P([x0, y, 0]), V.P([x1, y, 0]), "#e0e0e0", 1);
+  poly3([[x0, y0, 0], [x1, y0, 0], [x1, y1, 0], [x0, y1, 0]].map(V.P), null, "#aaa", 1);
+  const o = V.P([x0, y0, 0]);
+  line3(o, V.P([x0 + step, y0, 0]), "#d62728", 2); label("x", ...V.P([x0 + 1.15 * step, y0, 0]).slice(0, 2), "#d62728");
+  line3(o, V.P([x0, y0 + step, 0]), "#2ca02c", 2); label("y", ...V.P([x0, y0 + 1.15 * step, 0]).slice(0, 2), "#2ca02c");
+  line3(o, V.P([x0, y0, step]), "#1f5fbf", 2); label("z", ...V.P([x0, y0, 1.15 * step]).slice(0, 2), "#1f5fbf");
+  const pose = h.pose && !h.pose.error ? h.pose : null;
+  const tipping = new Set(pose ? pose.tipping_bases : []);
+  // support polygons and bodies
+  h.robot.bases.forEach((b, j) => {
+    poly3(b.support.map(V.P), b.fixed ? "#c8c8c8" : "#d8d8d8", tipping.has(j) ? "#d62728" : "#333", tipping.has(j) ? 3 : 1.5);
+    const g = V.P(b.center_of_mass);
+    const gg = V.P([b.center_of_mass[0], b.center_of_mass[1], 0]);
+    line3(gg, g, "#888", 1);
+    ctx.fillStyle = "#000"; ctx.beginPath(); ctx.arc(g[0], g[1], 4 * u, 0, 2 * Math.PI); ctx.fill();
+    const c = b.support.reduce((a, p) => [a[0] + p[0] / b.support.length, a[1] + p[1] / b.support.length, 0], [0, 0, 0]);
+    const lc = V.P(c);
+    label(b.name + (b.fixed ? " (fixed)" : ""), lc[0], lc[1] + 16 * u, "#000");
+  });
+  // slices, lowest first when seen from above
+  const order = h.slices.map((s, k) => k).sort((a, b) => (h.slices[a].z - h.slices[b].z) * Math.sign(V.se || 1));
+  for (const k of order) {
+    const sl = h.slices[k];
+    const [ny, nx] = sl.shape;
+    const [ex0, ex1, ey0, ey1] = sl.extent;
+    const z = sl.z;
+    const o0 = V.P([ex0, ey1, z]), oa = V.P([ex1, ey1, z]), ob = V.P([ex0, ey0, z]);
+    ctx.save();
+    ctx.setTransform((oa[0] - o0[0]) / nx, (oa[1] - o0[1]) / nx, (ob[0] - o0[0]) / ny, (ob[1] - o0[1]) / ny, o0[0], o0[1]);
+    ctx.imageSmoothingEnabled = false;
+    ctx.drawImage(sliceImages[k], 0, 0);
+    ctx.restore();
+    poly3([[ex0, ey0, z], [ex1, ey0, z], [ex1, ey1, z], [ex0, ey1, z]].map(V.P), null, "#666", 1);
+    label(`z = ${z} m`, ...V.P([ex1, ey0, z]).slice(0, 2), "#333");
+  }
+  // cables to the platform
+  const target = h.pose ? h.pose.pose : null;
+  const R = target && target.length === 6 ? rotation(target[3], target[4], target[5]) : null;
+  const attach = (c) => {
+    if (!target) return null;
+    if (!R || !c.attachment) return target.slice(0, 3);
+    const a = c.attachment;
+    return [0, 1, 2].map((r) => target[r] + R[r][0] * a[0] + R[r][1] * a[1] + R[r][2] * a[2]);
+  };
+  const platform = [];
+  h.robot.bases.forEach((b) => b.cables.forEach((c) => {
+    const e = V.P(c.exit_point);
+    const foot = V.P([c.exit_point[0], c.exit_point[1], 0]);
+    line3(foot, e, "#555", 2.5);
+    const a = attach(c);
+    if (a) { line3(e, V.P(a), "#111", 1.2); platform.push(a); }
+    ctx.fillStyle = "#000"; ctx.fillRect(e[0] - 3 * u, e[1] - 3 * u, 6 * u, 6 * u);
+  }));
+  if (target) {
+    if (platform.length >= 3 && R) {
+      const pts = platform.map(V.P);
+      const hull = convexHull2(pts);
+      poly3(hull, "#ffb00080", "#a06000", 1.5);
+    }
+    const p = V.P(target.slice(0, 3));
+    ctx.fillStyle = "#000"; ctx.beginPath(); ctx.arc(p[0], p[1], 5 * u, 0, 2 * Math.PI); ctx.fill();
+    label("P", p[0] + 7 * u, p[1] - 7 * u, "#000");
+  }
+}
+
+function convexHull2(points) {
+  const pts = points.map((p) => [p[0], p[1]]).sort((a, b) => a[0] - b[0] || a[1] - b[1]);
+  const cross = (o, a, b) => (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+  const half = (list) => {
+    const out = [];
+    for (const p of list) {
+      while (out.length >= 2 && cross(out[out.length - 2], out[out.length - 1], p) <= 0) out.pop();
+      out.push(p);
+    }
+    return out;
+  };
+  const lower = half(pts), upper = half(pts.slice().reverse());
+  return lower.slice(0, -1).concat(upper.slice(0, -1));
+}
+
+function draw() {
+  if (!frame) return;
+  if (frame.header.robot.dim === 2) drawPlanar();
+  else drawSpatial();
+}
+
+// ---------------------------------------------------------------------------- the panel
+
+const fmt = (v, digits = 6) => (typeof v === "string" ? v : Number(v.toPrecision(digits)).toString());
+
+function updatePanel() {
+  const h = frame.header;
+  const robot = h.robot;
+  document.getElementById("robot-name").textContent = `${robot.name} (${h.name})`;
+  document.getElementById("slices-row").hidden = robot.dim !== 3;
+  document.getElementById("orientation-row").hidden = robot.pose_columns.length === robot.dim;
+  document.querySelector('input[name=mode][value=margin]').disabled = !(h.map && h.map.margin);
+  for (const r of document.querySelectorAll("input[name=mode]")) r.checked = r.value === h.view.mode;
+  setInput("view.resolution", h.view.resolution.join(", "));
+  setInput("view.x_range", h.view.x_range.map((v) => fmt(v)).join(", "));
+  setInput("view.y_range", h.view.y_range.map((v) => fmt(v)).join(", "));
+  setInput("view.slices", h.view.slices.join(", "));
+  setInput("view.orientation", h.view.orientation.join(", "));
+  document.getElementById("pose-label").textContent = `pose (${robot.pose_columns.join(", ")})`;
+  setInput("pose", h.pose ? h.pose.pose.map((v) => fmt(v)).join(", ") : "");
+  document.getElementById("hint").textContent = robot.dim === 2
+    ? "drag a base or an exit point (black square); click the map to analyse a pose"
+    : "drag a base along the ground; drag elsewhere to turn the view, wheel to zoom; type a pose on the right";
+  areas(h);
+  colourBar(h);
+  poseResult(h);
+  robotControls(robot);
+  showErrors(viewer.errors);
+}
+
+function setInput(field, value) {
+  const input = document.querySelector(`input[data-field="${field}"]`);
+  if (!input || document.activeElement === input || viewer.errors[field]) return;
+  input.value = value;
+}
+
+function areas(h) {
+  const el = document.getElementById("areas");
+  const rows = [];
+  const block = (classes, title) => {
+    const key = Object.values(classes)[0].area_m2 !== undefined ? "area_m2" : "volume_m3";
+    rows.push(`<table data-areas="${title}"><tr><th>${title}</th><th>cells</th><th>fraction</th><th>area (m²)</th></tr>`);
+    for (const name of ORDER) {
+      if (!(name in classes)) continue;
+      const c = classes[name];
+      const colour = `rgb(${COLOURS[CODE[name]].join(",")})`;
+      rows.push(`<tr data-class="${name}"><td><span class="swatch" style="background:${colour}"></span>${name}</td>` +
+        `<td>${c.cells}</td><td>${c.fraction.toFixed(4)}</td><td class="area" data-value="${c[key]}">${c[key].toFixed(4)}</td></tr>`);
+    }
+    rows.push("</table>");
+  };
+  if (h.robot.dim === 2) block(h.classes, "map");
+  else h.slices.forEach((s) => block(s.classes, `z = ${s.z} m`));
+  el.innerHTML = rows.join("");
+}
+
+function colourBar(h) {
+  const section = document.getElementById("colorbar-section");
+  const show = h.robot.dim === 2 && h.view.mode === "margin" && h.map.margin;
+  section.hidden = !show;
+  if (!show) return;
+  const { min, max, empty_cells } = h.map.margin;
+  const bar = document.getElementById("colorbar");
+  const bctx = bar.getContext("2d");
+  for (let k = 0; k < bar.width; k++) {
+    const m = min + (max - min) * (k + 0.5) / bar.width;
+    bctx.fillStyle = `rgb(${marginColour(m, min, max).join(",")})`;
+    bctx.fillRect(k, 0, 1, bar.height);
+  }
+  const zero = min < 0 && max > 0 ? `<span>0</span>` : "";
+  document.getElementById("colorbar-ticks").innerHTML = `<span>${fmt(min, 3)}</span>${zero}<span>${fmt(max, 3)}</span>`;
+  document.getElementById("colorbar-note").innerHTML = empty_cells
+    ? `<span class="swatch" style="background:#444"></span>A<sub>2</sub> empty (margin −∞): ${empty_cells} cells`
+    : "";
+}
+
+function poseResult(h) {
+  const el = document.getElementById("pose-result");
+  const aws = document.getElementById("aws");
+  const p = h.pose;
+  const below = document.getElementById("pose-tensions");
+  below.innerHTML = "";
+  if (!p) { el.innerHTML = "<i>no pose selected</i>"; aws.hidden = true; return; }
+  if (p.error) { el.innerHTML = `<div class="neg">${escapeHtml(p.error)}</div>`; aws.hidden = true; return; }
+  const rows = [];
+  const colour = `rgb(${COLOURS[CODE[p.status]].join(",")})`;
+  rows.push(`<div class="big"><span class="swatch" style="background:${colour}"></span><span id="pose-status">${p.status}</span></div>`);
+  rows.push(`<table><tr><td>capacity margin of A<sub>2</sub> (with tipping)</td><td id="margin" data-value="${p.margin}">${fmt(p.margin)} N</td></tr>`);
+  rows.push(`<tr><td>capacity margin of A<sub>1</sub> (cable limits)</td><td id="cable-margin" data-value="${p.cable_margin}">${fmt(p.cable_margin)} N</td></tr>`);
+  rows.push("</table>");
+  const names = h.robot.bases.map((b) => b.name);
+  rows.push(`<div id="tipping">${p.tipping_bases.length ? "base that tips: <b class=neg>" +
+    p.tipping_bases.map((j) => names[j]).join(", ") + "</b>" : "no base tips"}${p.reason ? " — " + escapeHtml(p.reason) : ""}</div>`);
+  el.innerHTML = rows.join("");
+  rows.length = 0;
+  if (p.tensions) {
+    const t = p.tensions;
+    rows.push(`<div>${t.stabilising ? "stabilising tensions (analytic centre, every base down)"
+      : "no tensions keep every base down; tensions within the cable limits only:"}</div>`);
+    rows.push('<table id="tensions"><tr><th>cable</th><th>tension (N)</th></tr>');
+    t.cables.forEach((c, k) => rows.push(`<tr><td>${escapeHtml(c)}</td><td>${fmt(t.values[k], 4)}</td></tr>`));
+    rows.push('</table><table><tr><th>base</th><th>left contact (N)</th><th>right contact (N)</th></tr>');
+    t.contact_forces.forEach((f, j) => {
+      if (!f) return;
+      const cell = (v) => `<td class="${v < 0 ? "neg" : ""}">${fmt(v, 4)}${v < 0 ? " lifts" : ""}</td>`;
+      rows.push(`<tr><td>${escapeHtml(names[j])}</td>${cell(f[0])}${cell(f[1])}</tr>`);
+    });
+    rows.push("</table>");
+  } else if (h.robot.dim === 3) {
+    rows.push("<div><i>tension distribution: planar robots only (mcdpr.distribute_tensions)</i></div>");
+  }
+  below.innerHTML = rows.join("");
+  aws.hidden = !p.A1;
+  if (p.A1) drawAws(aws, p, h.robot.required_wrench_set);
+}
+
+function drawAws(el, p, R) {
+  const c = el.getContext("2d");
+  const W = el.width, H = el.height;
+  c.setTransform(1, 0, 0, 1, 0, 0);
+  c.fillStyle = "#fff"; c.fillRect(0, 0, W, H);
+  const pts = [...p.A1, ...p.A2, ...R];
+  let xs = pts.map((q) => q[0]), ys = pts.map((q) => q[1]);
+  let fx0 = Math.min(...xs, 0), fx1 = Math.max(...xs, 0), fy0 = Math.min(...ys, 0), fy1 = Math.max(...ys, 0);
+  const pad = 0.08 * Math.max(fx1 - fx0, fy1 - fy0, 1e-9);
+  fx0 -= pad; fx1 += pad; fy0 -= pad; fy1 += pad;
+  const L = 44, B = 30, s = Math.min((W - L - 10) / (fx1 - fx0), (H - B - 22) / (fy1 - fy0));
+  const X = (x) => L + s * (x - fx0), Y = (y) => H - B - s * (y - fy0);
+  c.strokeStyle = "#ccc"; c.lineWidth = 1;
+  c.font = "11px system-ui, sans-serif"; c.fillStyle = "#333";
+  const sx = niceStep(fx1 - fx0, 6), sy = niceStep(fy1 - fy0, 6);
+  for (let x = Math.ceil(fx0 / sx) * sx; x <= fx1; x += sx) {
+    c.beginPath(); c.moveTo(X(x), Y(fy0)); c.lineTo(X(x), Y(fy1)); c.stroke();
+    c.fillText(fmt(x, 3), X(x) - 8, H - B + 13);
+  }
+  for (let y = Math.ceil(fy0 / sy) * sy; y <= fy1; y += sy) {
+    c.beginPath(); c.moveTo(X(fx0), Y(y)); c.lineTo(X(fx1), Y(y)); c.stroke();
+    c.fillText(fmt(y, 3), 4, Y(y) + 4);
+  }
+  c.fillText("f_x (N)", W - 52, H - 4);
+  c.fillText("f_y (N)", 4, 12);
+  const polygon = (v, fill, stroke) => {
+    if (!v.length) return;
+    c.beginPath(); v.forEach((q, k) => (k ? c.lineTo(X(q[0]), Y(q[1])) : c.moveTo(X(q[0]), Y(q[1])))); c.closePath();
+    if (fill && v.length > 2) { c.fillStyle = fill; c.fill(); }
+    c.strokeStyle = stroke; c.lineWidth = 2; c.stroke();
+  };
+  polygon(p.A1, "#1f5fbf22", "#1f5fbf");
+  polygon(p.A2, "#2ca02c66", "#2ca02c");
+  c.fillStyle = "#000";
+  for (const r of R) { c.beginPath(); c.arc(X(r[0]), Y(r[1]), 4, 0, 2 * Math.PI); c.fill(); }
+  if (R.length > 1) polygon(R, null, "#000");
+  c.fillStyle = "#1f5fbf"; c.fillText("A_1: cable limits", L + 6, 14);
+  c.fillStyle = "#2ca02c"; c.fillText(p.A2.length ? "A_2: with tipping" : "A_2: empty", L + 6, 28);
+  c.fillStyle = "#000"; c.fillText("● R (required)", L + 126, 14);
+}
+
+function escapeHtml(s) {
+  return String(s).replace(/[&<>"']/g, (ch) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" }[ch]));
+}
+
+function robotControls(robot) {
+  const key = JSON.stringify([robot.name, robot.dim, robot.bases.map((b) => [b.name, b.cables.length]), frame.header.name]);
+  const el = document.getElementById("robot-controls");
+  if (key !== structureKey) {
+    structureKey = key;
+    const rows = [];
+    const input = (field, text) => `<label class="row">${text} <input type="text" data-field="${field}"></label>`;
+    rows.push(input("end_effector.mass", "end-effector mass (kg)"));
+    rows.push(input("required_wrench_set", "required wrench set (N; vertices ; separated)"));
+    robot.bases.forEach((b, j) => {
+      rows.push(`<div class="base-block"><b>${escapeHtml(b.name)}${b.fixed ? " (fixed)" : ""}</b>`);
+      rows.push(input(`bases[${j}].mass`, "mass (kg)"));
+      rows.push(input(`bases[${j}].position`, robot.dim === 2 ? "position: left contact x (m)" : "position: centre x, y (m)"));
+      b.cables.forEach((c, i) => {
+        rows.push(input(`bases[${j}].cables[${i}].exit_point`, `${escapeHtml(c.name)} exit point (m)`));
+        rows.push(input(`bases[${j}].cables[${i}].tension`, `${escapeHtml(c.name)} t_min, t_max (N)`));
+      });
+      rows.push("</div>");
+    });
+    el.innerHTML = rows.join("");
+    for (const inp of el.querySelectorAll("input[data-field]")) inp.value = "";
+  }
+  setInput("end_effector.mass", fmt(robot.end_effector_mass));
+  setInput("required_wrench_set", robot.required_wrench_set.map((r) => r.map((v) => fmt(v)).join(" ")).join("; "));
+  robot.bases.forEach((b, j) => {
+    setInput(`bases[${j}].mass`, fmt(b.mass));
+    setInput(`bases[${j}].position`, b.position.map((v) => fmt(v)).join(", "));
+    b.cables.forEach((c, i) => {
+      setInput(`bases[${j}].cables[${i}].exit_point`, c.exit_point.map((v) => fmt(v)).join(", "));
+      setInput(`bases[${j}].cables[${i}].tension`, c.tension.map((v) => fmt(v)).join(", "));
+    });
+  });
+}
+
+function showErrors(errors) {
+  const el = document.getElementById("messages");
+  el.innerHTML = Object.values(errors).map((m) => `<div>${escapeHtml(m)}</div>`).join("");
+  for (const inp of document.querySelectorAll("input[data-field]")) {
+    inp.classList.toggle("invalid", inp.dataset.field in errors);
+  }
+}
+
+// ---------------------------------------------------------------------------- input
+
+document.addEventListener("change", (event) => {
+  const t = event.target;
+  if (t.dataset && t.dataset.field) setField(t.dataset.field, t.value);
+  else if (t.name === "mode") setField("view.mode", t.value);
+});
+document.addEventListener("keydown", (event) => {
+  const t = event.target;
+  if (event.key === "Enter" && t.dataset && t.dataset.field) t.blur();
+});
+document.getElementById("fit").addEventListener("click", () => send({ op: "fit" }));
+document.getElementById("download").addEventListener("click", () => send({ op: "download" }));
+document.getElementById("upload").addEventListener("change", (event) => {
+  const file = event.target.files[0];
+  if (!file) return;
+  const reader = new FileReader();
+  reader.onload = () => send({ op: "load", name: file.name, text: String(reader.result) });
+  reader.onerror = () => showErrors({ file: `${file.name}: cannot be read` });
+  reader.readAsText(file);
+  event.target.value = "";
+});
+
+function canvasPoint(event) {
+  const r = canvas.getBoundingClientRect();
+  const dpr = window.devicePixelRatio || 1;
+  return [(event.clientX - r.left) * dpr, (event.clientY - r.top) * dpr];
+}
+
+function hitPlanar(px, py) {
+  const h = frame.header, T = transform, u = T.dpr;
+  const ground = Math.min(...h.robot.bases.flatMap((b) => b.contacts.map((c) => c[1])));
+  for (const [j, b] of h.robot.bases.entries()) {
+    for (const [i, c] of b.cables.entries()) {
+      if (Math.hypot(T.px(c.exit_point[0]) - px, T.py(c.exit_point[1]) - py) <= 8 * u) {
+        return { kind: "exit", j, i };
+      }
+    }
+  }
+  for (const [j, b] of h.robot.bases.entries()) {
+    const box = baseBox(T, b, ground);
+    if (px >= box.x0 - 6 * u && px <= box.x1 + 6 * u && py >= box.y0 - 6 * u && py <= box.y1 + 10 * u) {
+      return { kind: "base", j };
+    }
+  }
+  return null;
+}
+
+function insidePolygon(pt, poly) {
+  let inside = false;
+  for (let a = 0, b = poly.length - 1; a < poly.length; b = a++) {
+    const [xa, ya] = poly[a], [xb, yb] = poly[b];
+    if ((ya > pt[1]) !== (yb > pt[1]) && pt[0] < ((xb - xa) * (pt[1] - ya)) / (yb - ya) + xa) inside = !inside;
+  }
+  return inside;
+}
+
+canvas.addEventListener("pointerdown", (event) => {
+  if (!frame) return;
+  const [px, py] = canvasPoint(event);
+  const h = frame.header;
+  canvas.setPointerCapture(event.pointerId);
+  if (h.robot.dim === 2) {
+    const hit = hitPlanar(px, py);
+    drag = { hit, start: [px, py], moved: false, world: [transform.wx(px), transform.wy(py)] };
+    if (hit && hit.kind === "base") drag.position = h.robot.bases[hit.j].position[0];
+  } else {
+    const g = transform.ground(px, py);
+    const j = h.robot.bases.findIndex((b) => insidePolygon(g, b.support.map((p) => [p[0], p[1]])));
+    drag = { hit: j >= 0 ? { kind: "base", j } : null, start: [px, py], moved: false, world: g,
+      camera: { ...camera } };
+    if (j >= 0) drag.position = h.robot.bases[j].position.slice();
+  }
+});
+
+canvas.addEventListener("pointermove", (event) => {
+  if (!frame) return;
+  const [px, py] = canvasPoint(event);
+  if (!drag) {
+    const hit = frame.header.robot.dim === 2 ? hitPlanar(px, py) : null;
+    canvas.style.cursor = hit ? "grab" : "crosshair";
+    return;
+  }
+  const u = window.devicePixelRatio || 1;
+  if (Math.hypot(px - drag.start[0], py - drag.start[1]) > 3 * u) drag.moved = true;
+  if (!drag.moved) return;
+  const h = frame.header;
+  if (h.robot.dim === 2) {
+    const wx = transform.wx(px), wy = transform.wy(py);
+    if (!drag.hit) return;
+    if (drag.hit.kind === "base") {
+      setField(`bases[${drag.hit.j}].position`, [drag.position + wx - drag.world[0]]);
+    } else {
+      setField(`bases[${drag.hit.j}].cables[${drag.hit.i}].exit_point`, [wx, wy]);
+    }
+  } else if (drag.hit) {
+    const g = transform.ground(px, py);
+    setField(`bases[${drag.hit.j}].position`, [drag.position[0] + g[0] - drag.world[0], drag.position[1] + g[1] - drag.world[1]]);
+  } else {
+    camera.az = drag.camera.az - (px - drag.start[0]) / (200 * u);
+    camera.el = Math.max(0.05, Math.min(1.5, drag.camera.el + (py - drag.start[1]) / (200 * u)));
+    draw();
+  }
+});
+
+canvas.addEventListener("pointerup", (event) => {
+  if (!frame || !drag) return;
+  const h = frame.header;
+  if (!drag.moved && h.robot.dim === 2 && !drag.hit) {
+    setField("pose", [transform.wx(drag.start[0]), transform.wy(drag.start[1])]);
+  }
+  drag = null;
+});
+
+canvas.addEventListener("wheel", (event) => {
+  if (!frame || frame.header.robot.dim !== 3) return;
+  event.preventDefault();
+  camera.zoom = Math.max(0.3, Math.min(5, camera.zoom * Math.exp(-event.deltaY / 500)));
+  draw();
+}, { passive: false });
+
+// For tests and scripts: page coordinates (CSS px) of a world point of the planar view.
+viewer.toPage = (x, y) => {
+  const r = canvas.getBoundingClientRect(), dpr = window.devicePixelRatio || 1;
+  return [r.left + transform.px(x) / dpr, r.top + transform.py(y) / dpr];
+};
+viewer.toPage3 = (p) => {
+  const r = canvas.getBoundingClientRect(), dpr = window.devicePixelRatio || 1;
+  const q = transform.P(p);
+  return [r.left + q[0] / dpr, r.top + q[1] / dpr];
+};
+viewer.setCamera = (az, el, zoom) => { camera = { az, el, zoom: zoom || 1 }; draw(); };
+
+window.addEventListener("resize", resize);
+resize();
+connect();
