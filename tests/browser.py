@@ -91,9 +91,10 @@ def open_viewer(browser, url: str, *, width: int = 1400, height: int = 860):
 
 
 def settle(page, timeout: float = 60_000) -> dict:
-    """Wait until the frame of the last change sent is drawn; its header."""
+    """Wait until the frame of the last change sent is drawn, with its pose's analysis; its header."""
     page.wait_for_function(
-        "mcdprViewer.frames.length && mcdprViewer.frames[mcdprViewer.frames.length - 1] >= mcdprViewer.sent",
+        "mcdprViewer.frames.length && mcdprViewer.frames[mcdprViewer.frames.length - 1] >= mcdprViewer.sent"
+        " && !mcdprViewer.posePending",
         timeout=timeout,
     )
     return page.evaluate("mcdprViewer.header")

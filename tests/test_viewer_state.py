@@ -335,7 +335,10 @@ def test_the_websocket_session(client):
         ws.send_text(json.dumps({"seq": 2, "op": "download"}))
         assert json.loads(ws.receive_text())["type"] == "download"
         ws.send_text(json.dumps({"seq": 3, "op": "set", "field": "pose", "value": "1 0.6"}))
-        assert decode(ws.receive_bytes())["pose"]["status"] == "tipping"
+        frame = decode(ws.receive_bytes())  # the map first, the pose's analysis after it
+        assert frame["seq"] == 3 and frame["pose"] == {"pose": [1.0, 0.6], "pending": True}
+        follow = json.loads(ws.receive_text())
+        assert follow["type"] == "pose" and follow["seq"] == 3 and follow["pose"]["status"] == "tipping"
 
 
 def test_view_command_rejects_a_bad_robot_file(tmp_path, capsys):

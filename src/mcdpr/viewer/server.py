@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import time
 from importlib.resources import files
 
 from starlette.applications import Starlette
@@ -34,8 +35,12 @@ def _asset(name: str) -> str:
     return (files("mcdpr.viewer") / "static" / name).read_text(encoding="utf-8")
 
 
-def process(state: ViewerState, messages: list[str]) -> list[bytes | str]:
-    """Apply a batch of messages to ``state``; the replies to send, in order (text or binary)."""
+def process(state: ViewerState, messages: list[str], *, pose: bool = True) -> list[bytes | str]:
+    """Apply a batch of messages to ``state``; the replies to send, in order (text or binary).
+
+    ``pose=False``: the frame leaves the pose's analysis pending (`pose_message` sends it).
+    """
+    start = time.perf_counter()
     replies: list[bytes | str] = []
     rejected, accepted = [], []
     last_seq, changed = None, False
@@ -61,10 +66,16 @@ def process(state: ViewerState, messages: list[str]) -> list[bytes | str]:
         except ChangeError as error:
             rejected.append({"seq": seq, "field": error.field, "message": str(error)})
     if changed:
-        frame = state.frame()
+        frame = state.frame(pose=pose)
         frame.header.update(seq=last_seq, rejected=rejected, accepted=accepted, batch=len(messages))
+        frame.header["server_seconds"] = time.perf_counter() - start
         replies.append(frame.encode())
     return replies
+
+
+def pose_message(state: ViewerState, seq) -> str:
+    """The selected pose's analysis for the frame ``seq`` (JSON text)."""
+    return json.dumps({"type": "pose", "seq": seq, "pose": state.pose_analysis()}, allow_nan=False)
 
 
 async def _session(websocket: WebSocket, make_state) -> None:
@@ -76,13 +87,14 @@ async def _session(websocket: WebSocket, make_state) -> None:
         try:
             while True:
                 text = await websocket.receive_text()
-                await queue.put(text[:MAX_MESSAGE_CHARS])
+                await queue.put(text)
         except (WebSocketDisconnect, RuntimeError, KeyError):
             pass
         finally:
             queue.put_nowait(None)
 
     reader = asyncio.create_task(read())
+    owed = None  # the seq of the last frame sent whose pose's analysis is still to be sent
     try:
         await websocket.send_bytes((await asyncio.to_thread(_first_frame, state)).encode())
         while True:
@@ -92,11 +104,18 @@ async def _session(websocket: WebSocket, make_state) -> None:
             closing = None in batch
             batch = [m for m in batch if m is not None]
             if batch:
-                for reply in await asyncio.to_thread(process, state, batch):
+                replies = await asyncio.to_thread(process, state, batch, pose=False)
+                for reply in replies:
                     if isinstance(reply, bytes):
                         await websocket.send_bytes(reply)
                     else:
                         await websocket.send_text(reply)
+                if any(isinstance(r, bytes) for r in replies):
+                    owed = _seq_of(batch) if state.pose is not None else None
+            # The pose's analysis (wrench sets, LPs) follows the map, unless newer changes wait.
+            if owed is not None and queue.empty():
+                await websocket.send_text(await asyncio.to_thread(pose_message, state, owed))
+                owed = None
             if closing:
                 break
     except (WebSocketDisconnect, RuntimeError):
@@ -105,9 +124,21 @@ async def _session(websocket: WebSocket, make_state) -> None:
         reader.cancel()
 
 
+def _seq_of(batch: list[str]):
+    """The seq of the last change of a batch that has one (the seq its frame carries)."""
+    for text in reversed(batch):
+        try:
+            change = json.loads(text)
+        except (json.JSONDecodeError, RecursionError):
+            continue
+        if isinstance(change, dict) and isinstance(change.get("seq"), int):
+            return change["seq"]
+    return None
+
+
 def _first_frame(state: ViewerState):
     frame = state.frame()
-    frame.header.update(seq=0, rejected=[], accepted=[], batch=0)
+    frame.header.update(seq=0, rejected=[], accepted=[], batch=0, server_seconds=frame.header["map_seconds"])
     return frame
 
 

@@ -330,8 +330,12 @@ class ViewerState:
 
     # -- the frame ---------------------------------------------------------------------------
 
-    def frame(self) -> Frame:
-        """The robot, its map or slices with the class areas, and the selected pose's analysis."""
+    def frame(self, *, pose: bool = True) -> Frame:
+        """The robot, its map or slices with the class areas, and the selected pose's analysis.
+
+        With ``pose=False`` the pose's analysis is left out (``{"pose": ..., "pending": True}``), to
+        be sent after the map (`pose_analysis`): the map does not wait for the pose's LPs.
+        """
         robot = self.robot
         header = {
             "robot": self._robot_json(),
@@ -352,7 +356,10 @@ class ViewerState:
         else:
             self._slices(frame)
         header["map_seconds"] = time.perf_counter() - start
-        header["pose"] = None if self.pose is None else self._pose_json()
+        if self.pose is None:
+            header["pose"] = None
+        else:
+            header["pose"] = self._pose_json() if pose else {"pose": list(self.pose), "pending": True}
         return frame
 
     def workspace_map(self):

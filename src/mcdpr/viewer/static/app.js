@@ -12,11 +12,13 @@ const canvas = document.getElementById("scene");
 const ctx = canvas.getContext("2d");
 const viewer = {
   frames: [], // seq of every frame drawn, in order
-  latencies: [], // ms from sending a change to drawing the frame that includes it
+  latencies: [], // ms from sending a change to the paint of the frame that includes it
+  latencySeqs: [], // the seq of each of those frames
   sent: 0,
   header: null,
   errors: {}, // control field -> message
   connected: false,
+  posePending: false, // a pose is selected and its analysis for the frame shown has not come yet
 };
 window.mcdprViewer = viewer;
 
@@ -46,6 +48,7 @@ function connect() {
     if (typeof event.data === "string") {
       const msg = JSON.parse(event.data);
       if (msg.type === "download") saveText(msg.name, msg.text);
+      if (msg.type === "pose") receivePose(msg);
       return;
     }
     receive(decode(event.data));
@@ -80,11 +83,32 @@ function decode(buffer) {
   return { header, arrays };
 }
 
+// The pose's analysis comes after its frame's map; until then the last one is shown, greyed.
+let lastPose = null;
+
+function receivePose(msg) {
+  if (!frame || msg.seq !== frame.header.seq) return; // for an older frame: a newer one is coming
+  frame.header.pose = msg.pose;
+  lastPose = msg.pose;
+  viewer.posePending = false;
+  poseResult(frame.header);
+  draw();
+}
+
+function shownPose(h) {
+  if (!h.pose) return null;
+  if (!h.pose.pending) return h.pose;
+  return lastPose ? { ...lastPose, pose: h.pose.pose, stale: true } : { pose: h.pose.pose, stale: true };
+}
+
 function receive(next) {
   const h = next.header;
   const last = viewer.frames.length ? viewer.frames[viewer.frames.length - 1] : -1;
   if (h.seq !== null && h.seq < last) return; // older than what is shown: never drawn
   frame = next;
+  viewer.posePending = Boolean(h.pose && h.pose.pending);
+  if (!h.pose) lastPose = null;
+  else if (!h.pose.pending) lastPose = h.pose;
   viewer.header = h;
   for (const f of h.accepted) delete viewer.errors[f];
   for (const r of h.rejected) viewer.errors[r.field || "change"] = r.message;
@@ -93,12 +117,19 @@ function receive(next) {
   draw();
   const s = h.seq === null ? last : h.seq;
   viewer.frames.push(s);
+  const status = `frame ${s} · map ${(1000 * h.map_seconds).toFixed(0)} ms · server ${(1000 * h.server_seconds).toFixed(0)} ms`;
+  setStatus(status);
   if (sentAt.has(s)) {
-    viewer.latencies.push(performance.now() - sentAt.get(s));
+    // Latency: from sending the change to the paint of its frame (the next animation frame).
+    const t0 = sentAt.get(s);
     for (const k of sentAt.keys()) if (k <= s) sentAt.delete(k);
+    requestAnimationFrame(() => {
+      const ms = performance.now() - t0;
+      viewer.latencies.push(ms);
+      viewer.latencySeqs.push(s);
+      setStatus(`${status} · latency ${ms.toFixed(0)} ms`);
+    });
   }
-  const lat = viewer.latencies.length ? ` · latency ${viewer.latencies[viewer.latencies.length - 1].toFixed(0)} ms` : "";
-  setStatus(`frame ${s} · analysis ${(1000 * h.map_seconds).toFixed(0)} ms${lat}`);
 }
 
 function setStatus(text) { document.getElementById("status-line").textContent = text; }
@@ -241,9 +272,9 @@ function drawPlanar() {
   ctx.strokeStyle = "#777";
   ctx.lineWidth = 1.5 * u;
   ctx.beginPath(); ctx.moveTo(0, T.py(ground)); ctx.lineTo(W, T.py(ground)); ctx.stroke();
-  const pose = h.pose && !h.pose.error ? h.pose : null;
-  const tipping = new Set(pose ? pose.tipping_bases : []);
-  const target = h.pose ? h.pose.pose : null;
+  const shown = shownPose(h);
+  const tipping = new Set(shown && shown.tipping_bases ? shown.tipping_bases : []);
+  const target = shown ? shown.pose : null;
   // cables
   if (target) {
     for (const b of robot.bases) for (const c of b.cables) {
@@ -397,8 +428,8 @@ function drawSpatial() {
   line3(o, V.P([x0 + step, y0, 0]), "#d62728", 2); label("x", ...V.P([x0 + 1.15 * step, y0, 0]).slice(0, 2), "#d62728");
   line3(o, V.P([x0, y0 + step, 0]), "#2ca02c", 2); label("y", ...V.P([x0, y0 + 1.15 * step, 0]).slice(0, 2), "#2ca02c");
   line3(o, V.P([x0, y0, step]), "#1f5fbf", 2); label("z", ...V.P([x0, y0, 1.15 * step]).slice(0, 2), "#1f5fbf");
-  const pose = h.pose && !h.pose.error ? h.pose : null;
-  const tipping = new Set(pose ? pose.tipping_bases : []);
+  const shown = shownPose(h);
+  const tipping = new Set(shown && shown.tipping_bases ? shown.tipping_bases : []);
   // support polygons and bodies
   h.robot.bases.forEach((b, j) => {
     poly3(b.support.map(V.P), b.fixed ? "#c8c8c8" : "#d8d8d8", tipping.has(j) ? "#d62728" : "#333", tipping.has(j) ? 3 : 1.5);
@@ -555,10 +586,12 @@ function colourBar(h) {
 function poseResult(h) {
   const el = document.getElementById("pose-result");
   const aws = document.getElementById("aws");
-  const p = h.pose;
+  const p = shownPose(h);
   const below = document.getElementById("pose-tensions");
   below.innerHTML = "";
+  for (const e of [el, aws, below]) e.classList.toggle("stale", Boolean(p && p.stale));
   if (!p) { el.innerHTML = "<i>no pose selected</i>"; aws.hidden = true; return; }
+  if (p.status === undefined && !p.error) { el.innerHTML = "<i>computing…</i>"; aws.hidden = true; return; }
   if (p.error) { el.innerHTML = `<div class="neg">${escapeHtml(p.error)}</div>`; aws.hidden = true; return; }
   const rows = [];
   const colour = `rgb(${COLOURS[CODE[p.status]].join(",")})`;
