@@ -90,8 +90,14 @@ def open_viewer(browser, url: str, *, width: int = 1400, height: int = 860):
     return page
 
 
-def settle(page, timeout: float = 60_000) -> dict:
-    """Wait until the frame of the last change sent is drawn, with its pose's analysis; its header."""
+def settle(page, timeout: float = 60_000, *, after: int | None = None) -> dict:
+    """Wait until the frame of the last change sent is drawn, with its pose's analysis; its header.
+
+    ``after``: first wait until the page has sent a change numbered above it (for changes the
+    page sends later, such as a file it is still reading).
+    """
+    if after is not None:
+        page.wait_for_function(f"mcdprViewer.sent > {after}", timeout=timeout)
     page.wait_for_function(
         "mcdprViewer.frames.length && mcdprViewer.frames[mcdprViewer.frames.length - 1] >= mcdprViewer.sent"
         " && !mcdprViewer.posePending",

@@ -174,8 +174,9 @@ def test_fifty_rapid_changes_end_on_the_last_state(page):
 
 def test_a_loaded_file_goes_through_robot_file_validation(page, tmp_path, capsys):
     three = mcdpr.example_path("two_bases_three_cables")
+    sent = page.evaluate("mcdprViewer.sent")
     page.set_input_files("#upload", str(three))
-    header = settle(page)
+    header = settle(page, after=sent)
     assert header["name"] == three.name
     assert signature(mcdpr.robot_from_dict(yaml.safe_load(three.read_text()))) == signature(mcdpr.load_robot(three))
     assert header["robot"]["name"] == mcdpr.load_robot(three).name
@@ -183,8 +184,9 @@ def test_a_loaded_file_goes_through_robot_file_validation(page, tmp_path, capsys
     bad["bases"][0]["contacts"][1][1] = 0.2  # not on the ground line
     path = tmp_path / "tilted.yaml"
     path.write_text(yaml.safe_dump(bad))
+    sent = page.evaluate("mcdprViewer.sent")
     page.set_input_files("#upload", str(path))
-    settle(page)
+    settle(page, after=sent)
     assert main(["check", str(path)]) == 2
     message = capsys.readouterr().err.strip().removeprefix("mcdpr: error: ").replace(str(path), path.name)
     assert page.locator("#messages").inner_text() == message

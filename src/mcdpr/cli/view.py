@@ -16,7 +16,9 @@ def cmd_view(args) -> int:
         raise McdprError(f"mcdpr view needs the extra 'view': pip install 'mcdpr[view]' ({error})") from None
     from mcdpr.viewer.state import ViewerState
 
-    ViewerState.from_file(args.robot)  # a bad robot file stops here, before anything listens
+    # Read and validate once: a bad robot file stops here, before anything listens. Each page
+    # (connection) then edits its own copy.
+    loaded = ViewerState.from_file(args.robot)
     if args.host not in LOOPBACK:
         print(
             f"mcdpr: warning: --host {args.host}: the viewer is reachable from other machines; "
@@ -31,7 +33,7 @@ def cmd_view(args) -> int:
 
             webbrowser.open(url)
 
-    serve(lambda: ViewerState.from_file(args.robot), host=args.host, port=args.port, ready=ready)
+    serve(lambda: ViewerState(loaded.data, name=loaded.name), host=args.host, port=args.port, ready=ready)
     return 0
 
 

@@ -60,6 +60,8 @@ def process(state: ViewerState, messages: list[str], *, pose: bool = True) -> li
             continue
         changed = True
         where = change.get("field", "") if isinstance(change, dict) else ""
+        if isinstance(change, dict) and change.get("op") == "load":
+            where = "file"
         try:
             state.apply(change)
             accepted.append(where if isinstance(where, str) else "")

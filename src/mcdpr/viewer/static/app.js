@@ -111,6 +111,7 @@ function receive(next) {
   else if (!h.pose.pending) lastPose = h.pose;
   viewer.header = h;
   for (const f of h.accepted) delete viewer.errors[f];
+  if (h.accepted.length) delete viewer.errors.change; // a message about no control in particular
   for (const r of h.rejected) viewer.errors[r.field || "change"] = r.message;
   buildImages();
   updatePanel();
