@@ -36,19 +36,20 @@ def per_change(page, start, steps, dx):
     """Drag from ``start`` by ``dx`` page px per step, waiting for each frame; latencies (ms)."""
     page.mouse.move(*start)
     page.mouse.down()
-    done = page.evaluate("mcdprViewer.latencies.length")
-    x, y = start
+    x, y = start[0] + 6 * (1 if dx > 0 else -1), start[1]  # past the 3 px that start a drag
     server = []
-    for _ in range(steps):
-        x += dx
+    for k in range(steps + 1):
+        sent, done = page.evaluate("[mcdprViewer.sent, mcdprViewer.latencies.length]")
         page.mouse.move(x, y)
-        header = settle(page)
+        header = settle(page, after=sent)
         page.wait_for_function(f"mcdprViewer.latencies.length > {done}")
-        done = page.evaluate("mcdprViewer.latencies.length")
-        server.append(1000 * header["server_seconds"])
+        if k:  # the move that starts the drag is not counted
+            server.append(1000 * header["server_seconds"])
+        x += dx
     page.mouse.up()
     lat = page.evaluate("mcdprViewer.latencies")[-steps:]
-    return lat, server
+    own = page.evaluate("mcdprViewer.pageTimes")[-steps:]
+    return lat, server, own
 
 
 def summary(values):
@@ -88,20 +89,20 @@ def main(argv=None):
             page = open_viewer(browser, url, height=1000)
             view = page.evaluate("mcdprViewer.header.view")
             per_change(page, base_point(page, 1), 3, -2)  # warm-up
-            lat, server = per_change(page, base_point(page, 1), args.steps, -2)
-            rows.append(("drag a base, classes", lat, server))
+            lat, server, own = per_change(page, base_point(page, 1), args.steps, -2)
+            rows.append(("drag a base, classes", lat, server, own))
             shots["viewer_classes.png"] = page.screenshot()
             page.check("input[name=mode][value=margin]")
             settle(page)
-            lat, server = per_change(page, base_point(page, 1), args.steps, 2)
-            rows.append(("drag a base, margin heat map", lat, server))
+            lat, server, own = per_change(page, base_point(page, 1), args.steps, 2)
+            rows.append(("drag a base, margin heat map", lat, server, own))
             shots["viewer_margin.png"] = page.screenshot()
             page.check("input[name=mode][value=classes]")
             settle(page)
             page.mouse.click(*page.evaluate("mcdprViewer.toPage(1.0, 0.62)"))
             settle(page)
-            lat, server = per_change(page, base_point(page, 0), args.steps, 1)
-            rows.append(("drag a base, classes + a pose (A_1, A_2, tensions)", lat, server))
+            lat, server, own = per_change(page, base_point(page, 0), args.steps, 1)
+            rows.append(("drag a base, classes + a pose (A_1, A_2, tensions)", lat, server, own))
             page.set_viewport_size({"width": 1400, "height": 1250})
             settle(page)
             shots["viewer_pose.png"] = page.screenshot()
@@ -112,8 +113,8 @@ def main(argv=None):
             type_into(page, "view.slices", "0.5, 0.9, 1.3")
             type_into(page, "pose", "0.3 0 0.9 0 0 0.2")
             start = page.evaluate("mcdprViewer.toPage3([1.5, 0, 0])")
-            lat, server = per_change(page, start, max(5, args.steps // 4), 1)
-            rows.append(("spatial: drag a base, 3 slices of 60 x 40 (+ a 6-D pose)", lat, server))
+            lat, server, own = per_change(page, start, max(5, args.steps // 4), 1)
+            rows.append(("spatial: drag a base, 3 slices of 60 x 40 (+ a 6-D pose)", lat, server, own))
             shots["viewer_spatial.png"] = page.screenshot()
             problems += page.problems
             page.close()
@@ -130,20 +131,21 @@ def main(argv=None):
         f"Measured with `.venv/bin/python benchmarks/bench_viewer.py` ({args.steps} changes per case, "
         f"each waiting for its frame; load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on "
         f"{os.cpu_count()} cores shared with other work). Latency: change sent → its frame painted, "
-        "in the page.",
+        "in the page; server: the batch's analysis and encoding; page: decoding, images, panel and drawing.",
         "",
         "| case (300 × 200 map unless said) | latency median (ms) | p90 (ms) | max (ms) | server median (ms) "
-        "| median / engine alone |",
-        "|---|---|---|---|---|---|",
+        "| page median (ms) | median / engine alone |",
+        "|---|---|---|---|---|---|---|",
     ]
     e_med = statistics.median(engine)
-    for name, lat, server in rows:
+    for name, lat, server, own in rows:
         med, p90, worst = summary(lat)
         ratio = f"{med / e_med:.1f}×" if "spatial" not in name else "—"
-        lines.append(f"| {name} | {med:.0f} | {p90:.0f} | {worst:.0f} | {statistics.median(server):.0f} | {ratio} |")
+        cells = f"{med:.0f} | {p90:.0f} | {worst:.0f} | {statistics.median(server):.0f} | {statistics.median(own):.0f}"
+        lines.append(f"| {name} | {cells} | {ratio} |")
     med, p90, worst = summary(engine)
     lines.append(
-        f"| baseline: `mcdpr.compute_workspace` alone, same grid | {med:.1f} | {p90:.1f} | {worst:.1f} | — | 1× |"
+        f"| baseline: `mcdpr.compute_workspace` alone, same grid | {med:.1f} | {p90:.1f} | {worst:.1f} | — | — | 1× |"
     )
     text = "\n".join(lines)
     print(text)

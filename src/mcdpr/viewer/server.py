@@ -185,7 +185,11 @@ def serve(make_state, *, host: str = "127.0.0.1", port: int = 8050, ready=None) 
     bound = sock.getsockname()[1]
     shown = f"[{host}]" if family == socket.AF_INET6 else host
     url = f"http://{shown}:{bound}/"
-    config = uvicorn.Config(create_app(make_state), log_level="warning", ws_max_size=4 * MAX_MESSAGE_CHARS)
+    # No per-message compression: frames are mostly class codes and float32 margins, and zlib
+    # on both ends costs more than sending them over loopback.
+    config = uvicorn.Config(
+        create_app(make_state), log_level="warning", ws_max_size=4 * MAX_MESSAGE_CHARS, ws_per_message_deflate=False
+    )
     server = uvicorn.Server(config)
     if ready is not None:
         threading.Timer(0.0, ready, args=(url,)).start()

@@ -14,6 +14,7 @@ const viewer = {
   frames: [], // seq of every frame drawn, in order
   latencies: [], // ms from sending a change to the paint of the frame that includes it
   latencySeqs: [], // the seq of each of those frames
+  pageTimes: [], // ms the page spends on each frame: decode, images, panel, drawing
   sent: 0,
   header: null,
   errors: {}, // control field -> message
@@ -102,6 +103,7 @@ function shownPose(h) {
 }
 
 function receive(next) {
+  const arrived = performance.now();
   const h = next.header;
   const last = viewer.frames.length ? viewer.frames[viewer.frames.length - 1] : -1;
   if (h.seq !== null && h.seq < last) return; // older than what is shown: never drawn
@@ -116,6 +118,7 @@ function receive(next) {
   buildImages();
   updatePanel();
   draw();
+  viewer.pageTimes.push(performance.now() - arrived);
   const s = h.seq === null ? last : h.seq;
   viewer.frames.push(s);
   const status = `frame ${s} · map ${(1000 * h.map_seconds).toFixed(0)} ms · server ${(1000 * h.server_seconds).toFixed(0)} ms`;
@@ -148,23 +151,35 @@ function saveText(name, text) {
 
 // ---------------------------------------------------------------------------- images
 
-function classImage(status, nx, ny, alpha) {
-  const off = document.createElement("canvas");
-  off.width = nx;
-  off.height = ny;
-  const octx = off.getContext("2d");
-  const img = octx.createImageData(nx, ny);
+// One RGBA word per pixel (little-endian: 0xAABBGGRR), written through a Uint32Array view.
+const rgba = (c, a) => ((a << 24) | (c[2] << 16) | (c[1] << 8) | c[0]) >>> 0;
+const canvases = new Map(); // reused offscreen canvases, by role
+
+function pixels(role, nx, ny) {
+  let entry = canvases.get(role);
+  if (!entry || entry.canvas.width !== nx || entry.canvas.height !== ny) {
+    const canvas = document.createElement("canvas");
+    canvas.width = nx;
+    canvas.height = ny;
+    const context = canvas.getContext("2d");
+    const image = context.createImageData(nx, ny);
+    entry = { canvas, context, image, words: new Uint32Array(image.data.buffer) };
+    canvases.set(role, entry);
+  }
+  return entry;
+}
+
+function classImage(role, status, nx, ny, alpha) {
+  const { canvas, context, image, words } = pixels(role, nx, ny);
+  const lut = new Uint32Array(4);
+  for (let c = 0; c < 4; c++) lut[c] = rgba(COLOURS[c], alpha[c]);
   for (let i = 0; i < ny; i++) {
     const row = (ny - 1 - i) * nx; // image row 0 is the top: the largest y
-    for (let k = 0; k < nx; k++) {
-      const c = COLOURS[status[i * nx + k]];
-      const o = 4 * (row + k);
-      img.data[o] = c[0]; img.data[o + 1] = c[1]; img.data[o + 2] = c[2];
-      img.data[o + 3] = alpha[status[i * nx + k]];
-    }
+    const src = i * nx;
+    for (let k = 0; k < nx; k++) words[row + k] = lut[status[src + k]];
   }
-  octx.putImageData(img, 0, 0);
-  return off;
+  context.putImageData(image, 0, 0);
+  return canvas;
 }
 
 function marginColour(m, lo, hi) {
@@ -178,22 +193,30 @@ function marginColour(m, lo, hi) {
   return stops[0].map((a, j) => Math.round(a + (stops[1][j] - a) * s));
 }
 
-function marginImage(margin, nx, ny, lo, hi) {
-  const off = document.createElement("canvas");
-  off.width = nx;
-  off.height = ny;
-  const octx = off.getContext("2d");
-  const img = octx.createImageData(nx, ny);
+const LEVELS = 256; // colours per side of the heat map's scale
+
+function marginImage(role, margin, nx, ny, lo, hi) {
+  const { canvas, context, image, words } = pixels(role, nx, ny);
+  // A table of the scale: LEVELS colours from lo to 0, LEVELS from 0 to hi, and -inf.
+  const below = new Uint32Array(LEVELS + 1), above = new Uint32Array(LEVELS + 1);
+  for (let k = 0; k <= LEVELS; k++) {
+    below[k] = rgba(marginColour(lo < 0 ? (lo * k) / LEVELS : -0.0001, lo, hi), 255);
+    above[k] = rgba(marginColour(hi > 0 ? (hi * k) / LEVELS : 0, lo, hi), 255);
+  }
+  const empty = rgba(marginColour(-Infinity, lo, hi), 255);
+  const toBelow = lo < 0 ? LEVELS / lo : 0, toAbove = hi > 0 ? LEVELS / hi : 0;
   for (let i = 0; i < ny; i++) {
     const row = (ny - 1 - i) * nx;
+    const src = i * nx;
     for (let k = 0; k < nx; k++) {
-      const c = marginColour(margin[i * nx + k], lo, hi);
-      const o = 4 * (row + k);
-      img.data[o] = c[0]; img.data[o + 1] = c[1]; img.data[o + 2] = c[2]; img.data[o + 3] = 255;
+      const m = margin[src + k];
+      words[row + k] = m === -Infinity ? empty
+        : m < 0 ? below[Math.min(LEVELS, Math.round(m * toBelow))]
+          : above[Math.min(LEVELS, Math.round(m * toAbove))];
     }
   }
-  octx.putImageData(img, 0, 0);
-  return off;
+  context.putImageData(image, 0, 0);
+  return canvas;
 }
 
 function buildImages() {
@@ -201,14 +224,14 @@ function buildImages() {
   if (h.robot.dim === 2) {
     const [ny, nx] = h.map.shape;
     if (h.view.mode === "margin" && frame.arrays.margin) {
-      mapImage = marginImage(frame.arrays.margin, nx, ny, h.map.margin.min, h.map.margin.max);
+      mapImage = marginImage("map", frame.arrays.margin, nx, ny, h.map.margin.min, h.map.margin.max);
     } else {
-      mapImage = classImage(frame.arrays.status, nx, ny, { 0: 110, 1: 150, 2: 160, 3: 160 });
+      mapImage = classImage("map", frame.arrays.status, nx, ny, { 0: 110, 1: 150, 2: 160, 3: 160 });
     }
     sliceImages = [];
   } else {
     mapImage = null;
-    sliceImages = h.slices.map((s, k) => classImage(frame.arrays["slice" + k], s.shape[1], s.shape[0],
+    sliceImages = h.slices.map((s, k) => classImage("slice" + k, frame.arrays["slice" + k], s.shape[1], s.shape[0],
       { 0: 28, 1: 150, 2: 185, 3: 170 }));
   }
 }
@@ -249,7 +272,9 @@ function baseBox(T, base, ground) {
 }
 
 function chassisHeight(base, ground) {
-  return Math.max(0.04, Math.min(0.12, 0.6 * (base.center_of_mass[1] - ground)));
+  // Up to a little above the centre of gravity, below the lowest exit point.
+  const lowest = Math.min(...base.cables.map((c) => c.exit_point[1])) - ground;
+  return Math.max(0.03, Math.min(1.25 * (base.center_of_mass[1] - ground), 0.9 * lowest));
 }
 
 function drawPlanar() {
@@ -286,7 +311,7 @@ function drawPlanar() {
   }
   robot.bases.forEach((b, j) => {
     const box = baseBox(T, b, ground);
-    ctx.fillStyle = b.fixed ? "#c8c8c8" : "#dcdcdc";
+    ctx.fillStyle = b.fixed ? "#c8c8c8d0" : "#dcdcdcd0";
     ctx.strokeStyle = tipping.has(j) ? "#d62728" : "#333";
     ctx.lineWidth = (tipping.has(j) ? 3 : 1.5) * u;
     ctx.fillRect(box.x0, box.y0, box.x1 - box.x0, box.y1 - box.y0);
@@ -367,10 +392,13 @@ function drawAxes(T, extent) {
 function spatialProjection(h) {
   const [x0, x1] = h.view.x_range, [y0, y1] = h.view.y_range;
   const top = Math.max(...h.robot.bases.flatMap((b) => b.cables.map((c) => c.exit_point[2])), ...h.view.slices);
-  const centre = [(x0 + x1) / 2, (y0 + y1) / 2, top / 2];
-  const radius = 0.5 * Math.hypot(x1 - x0, y1 - y0, top);
+  const pts = [[x0, y0], [x1, y1], ...h.robot.bases.flatMap((b) => b.support.map((q) => [q[0], q[1]]))];
+  const [bx0, bx1] = [Math.min(...pts.map((q) => q[0])), Math.max(...pts.map((q) => q[0]))];
+  const [by0, by1] = [Math.min(...pts.map((q) => q[1])), Math.max(...pts.map((q) => q[1]))];
+  const centre = [(bx0 + bx1) / 2, (by0 + by1) / 2, top / 2];
+  const radius = 0.5 * Math.hypot(bx1 - bx0, by1 - by0, top);
   const W = canvas.width, H = canvas.height;
-  const s = camera.zoom * 0.9 * Math.min(W, H) / (2 * radius);
+  const s = camera.zoom * 0.95 * Math.min(W, H) / (2 * radius);
   const ca = Math.cos(camera.az), sa = Math.sin(camera.az), ce = Math.cos(camera.el), se = Math.sin(camera.el);
   const cx = W / 2, cy = H / 2;
   const P = (p) => {
@@ -458,6 +486,16 @@ function drawSpatial() {
     poly3([[ex0, ey0, z], [ex1, ey0, z], [ex1, ey1, z], [ex0, ey1, z]].map(V.P), null, "#666", 1);
     label(`z = ${z} m`, ...V.P([ex1, ey0, z]).slice(0, 2), "#333");
   }
+  // legend of the slices
+  ctx.setTransform(1, 0, 0, 1, 0, 0);
+  const entries = ORDER.filter((n) => n !== "slipping" || h.robot.models_slip);
+  entries.forEach((name, k) => {
+    const c = COLOURS[CODE[name]];
+    ctx.fillStyle = `rgba(${c.join(",")}, ${name === "infeasible" ? 0.25 : 0.8})`;
+    ctx.fillRect(12 * u, (12 + 18 * k) * u, 12 * u, 12 * u);
+    label(name + (name === "infeasible" ? " (faint)" : ""), 30 * u, (22 + 18 * k) * u, "#000");
+  });
+  label(`slices at orientation (${h.view.orientation.join(", ") || "—"}) rad`, 12 * u, (26 + 18 * entries.length) * u, "#333");
   // cables to the platform
   const target = h.pose ? h.pose.pose : null;
   const R = target && target.length === 6 ? rotation(target[3], target[4], target[5]) : null;
@@ -577,8 +615,10 @@ function colourBar(h) {
     bctx.fillStyle = `rgb(${marginColour(m, min, max).join(",")})`;
     bctx.fillRect(k, 0, 1, bar.height);
   }
-  const zero = min < 0 && max > 0 ? `<span>0</span>` : "";
-  document.getElementById("colorbar-ticks").innerHTML = `<span>${fmt(min, 3)}</span>${zero}<span>${fmt(max, 3)}</span>`;
+  const at = (v) => `${(100 * (v - min)) / (max - min || 1)}%`;
+  const zero = min < 0 && max > 0 ? `<span style="left:${at(0)}; transform: translateX(-50%)">0</span>` : "";
+  document.getElementById("colorbar-ticks").innerHTML =
+    `<span style="left:0">${fmt(min, 3)}</span>${zero}<span style="right:0">${fmt(max, 3)}</span>`;
   document.getElementById("colorbar-note").innerHTML = empty_cells
     ? `<span class="swatch" style="background:#444"></span>A<sub>2</sub> empty (margin −∞): ${empty_cells} cells`
     : "";
@@ -636,8 +676,10 @@ function drawAws(el, p, R) {
   let fx0 = Math.min(...xs, 0), fx1 = Math.max(...xs, 0), fy0 = Math.min(...ys, 0), fy1 = Math.max(...ys, 0);
   const pad = 0.08 * Math.max(fx1 - fx0, fy1 - fy0, 1e-9);
   fx0 -= pad; fx1 += pad; fy0 -= pad; fy1 += pad;
-  const L = 44, B = 30, s = Math.min((W - L - 10) / (fx1 - fx0), (H - B - 22) / (fy1 - fy0));
-  const X = (x) => L + s * (x - fx0), Y = (y) => H - B - s * (y - fy0);
+  const L = 44, B = 30, T = 34, s = Math.min((W - L - 10) / (fx1 - fx0), (H - B - T) / (fy1 - fy0));
+  // Equal scales; the unused room is split on both sides of the plot.
+  const ox = L + ((W - L - 10) - s * (fx1 - fx0)) / 2, oy = H - B - ((H - B - T) - s * (fy1 - fy0)) / 2;
+  const X = (x) => ox + s * (x - fx0), Y = (y) => oy - s * (y - fy0);
   c.strokeStyle = "#ccc"; c.lineWidth = 1;
   c.font = "11px system-ui, sans-serif"; c.fillStyle = "#333";
   const sx = niceStep(fx1 - fx0, 6), sy = niceStep(fy1 - fy0, 6);
@@ -650,7 +692,7 @@ function drawAws(el, p, R) {
     c.fillText(fmt(y, 3), 4, Y(y) + 4);
   }
   c.fillText("f_x (N)", W - 52, H - 4);
-  c.fillText("f_y (N)", 4, 12);
+  c.fillText("f_y (N)", 4, Y(fy1) - 6);
   const polygon = (v, fill, stroke) => {
     if (!v.length) return;
     c.beginPath(); v.forEach((q, k) => (k ? c.lineTo(X(q[0]), Y(q[1])) : c.moveTo(X(q[0]), Y(q[1])))); c.closePath();
@@ -662,9 +704,9 @@ function drawAws(el, p, R) {
   c.fillStyle = "#000";
   for (const r of R) { c.beginPath(); c.arc(X(r[0]), Y(r[1]), 4, 0, 2 * Math.PI); c.fill(); }
   if (R.length > 1) polygon(R, null, "#000");
-  c.fillStyle = "#1f5fbf"; c.fillText("A_1: cable limits", L + 6, 14);
-  c.fillStyle = "#2ca02c"; c.fillText(p.A2.length ? "A_2: with tipping" : "A_2: empty", L + 6, 28);
-  c.fillStyle = "#000"; c.fillText("● R (required)", L + 126, 14);
+  c.fillStyle = "#1f5fbf"; c.fillText("A_1: cable limits", 60, 12);
+  c.fillStyle = "#2ca02c"; c.fillText(p.A2.length ? "A_2: with tipping" : "A_2: empty (a base tips)", 60, 26);
+  c.fillStyle = "#000"; c.fillText("● R (required)", 190, 12);
 }
 
 function escapeHtml(s) {
