@@ -37,6 +37,10 @@ class Status(IntEnum):
     """R can be applied with every base on the ground: ``R ⊆ A_2`` (green)."""
     SLIPPING = 3
     """R can be applied with no base tipping, but only if some base slides on the ground."""
+    OUT_OF_REACH = 4
+    """A cable would be shorter or longer than its length limits (`mcdpr.engine.conditions`)."""
+    INTERFERENCE = 5
+    """A cable would touch an obstacle, a base's body, the platform or another cable."""
 
     @property
     def label(self) -> str:
@@ -71,7 +75,14 @@ class Status(IntEnum):
         return NotImplemented if r is None else self.rank >= r
 
 
-SEVERITY: tuple[Status, ...] = (Status.INFEASIBLE, Status.TIPPING, Status.SLIPPING, Status.FEASIBLE)
+SEVERITY: tuple[Status, ...] = (
+    Status.OUT_OF_REACH,
+    Status.INTERFERENCE,
+    Status.INFEASIBLE,
+    Status.TIPPING,
+    Status.SLIPPING,
+    Status.FEASIBLE,
+)
 """Every class, worst first: the one order of severity. Add a new class here, at its place."""
 
 _RANK = np.full(max(int(s) for s in Status) + 1, -1, dtype=np.int8)
@@ -84,6 +95,17 @@ STATUS_LABELS = np.array([s.label for s in sorted(Status, key=int)])
 """Labels indexed by code: ``STATUS_LABELS[codes]``."""
 REPORT_ORDER: tuple[Status, ...] = tuple(reversed(SEVERITY))
 """The order in which classes are reported: best first (`SEVERITY` reversed)."""
+CONDITION_CLASSES: tuple[Status, ...] = (Status.OUT_OF_REACH, Status.INTERFERENCE)
+"""The geometric classes (`mcdpr.engine.conditions`), checked before the wrench classes and worse
+than all of them; they occur only for robots with cable length limits, obstacles or bodies."""
+
+
+def with_conditions(status, condition) -> np.ndarray:
+    """The classes once the geometric conditions are checked: ``condition`` (int8: 0 where none
+    holds, else `Status.OUT_OF_REACH` or `Status.INTERFERENCE`) and the wrench class ``status``,
+    the worse of the two (`worst_of`); the conditions are worse than every wrench class."""
+    condition = np.asarray(condition)
+    return worst_of(status, np.where(condition != 0, condition, Status.FEASIBLE))
 
 
 def rank(codes) -> np.ndarray:

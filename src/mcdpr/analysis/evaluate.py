@@ -2,19 +2,20 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
 
 import mcdpr.engine.planar as engine
+from mcdpr.engine.conditions import apply_conditions
 from mcdpr.model.robot import Robot
 from mcdpr.sets.general import compute_wrench_set_nd
 from mcdpr.sets.planar import compute_available_wrench_set
 from mcdpr.sets.wrench_set import capacity_margin
 from mcdpr.statics.planar import as_poses, exit_point_error
 from mcdpr.statics.platform import as_pose_array
-from mcdpr.status import REPORT_ORDER, STATUS_LABELS, Status, classify, classify_nd
+from mcdpr.status import CONDITION_CLASSES, REPORT_ORDER, STATUS_LABELS, Status, classify, classify_nd
 
 EvaluationMethod = Literal["minkowski", "hsm", "hull"]
 
@@ -35,6 +36,13 @@ class Evaluation:
     tipping_margin : ndarray, shape (N,), or None
         For robots that model wheel slip: the margin with tension limits and tipping but no slip
         (`mcdpr.analysis.evaluate`); ``None`` otherwise (it would equal ``margin``).
+    clearance : ndarray, shape (N,), or None
+        For robots with obstacles, base bodies or cable length limits: the smallest signed
+        distance from a cable to anything it must not touch, m (negative: the depth of a
+        contact; ``inf``: nothing to check; `mcdpr.engine.conditions`). None otherwise or when
+        not asked for.
+    reasons : tuple of str, or None
+        With ``clearance``: per pose, which cable is out of reach or what it meets ("" if none).
     """
 
     poses: np.ndarray
@@ -42,6 +50,10 @@ class Evaluation:
     cable_margin: np.ndarray
     status: np.ndarray
     tipping_margin: np.ndarray | None = None
+    clearance: np.ndarray | None = None
+    reasons: tuple[str, ...] | None = None
+    models_conditions: bool = False
+    """Whether the robot has geometric conditions (then their classes are counted)."""
 
     @property
     def status_labels(self) -> np.ndarray:
@@ -52,7 +64,18 @@ class Evaluation:
         """How many poses fall in each class."""
         found = np.bincount(self.status, minlength=len(Status))
         shown = [s for s in REPORT_ORDER if s != Status.SLIPPING or self.tipping_margin is not None]
+        shown = [s for s in shown if s not in CONDITION_CLASSES or self.models_conditions]
         return {s.label: int(found[s]) for s in shown}
+
+
+def _with_conditions(robot: Robot, ev: Evaluation, clearance: bool) -> Evaluation:
+    """The evaluation with ``out_of_reach`` and ``interference`` checked first (one rule:
+    `mcdpr.engine.conditions.apply_conditions`)."""
+    status, found = apply_conditions(robot, ev.poses, ev.status, clearance=clearance)
+    if found is None:
+        return ev
+    reasons = tuple(found.reason(robot, i) for i in range(len(ev.poses))) if clearance else None
+    return replace(ev, status=status, clearance=found.clearance, reasons=reasons, models_conditions=True)
 
 
 def _margins_per_pose(robot: Robot, poses: np.ndarray, method: str):
@@ -67,7 +90,7 @@ def _margins_per_pose(robot: Robot, poses: np.ndarray, method: str):
     return margin, cable_margin
 
 
-def evaluate(robot: Robot, poses, *, method: EvaluationMethod = "minkowski") -> Evaluation:
+def evaluate(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", clearance: bool = True) -> Evaluation:
     """Capacity margins and workspace classes of the end-effector at each pose.
 
     Parameters
@@ -79,6 +102,9 @@ def evaluate(robot: Robot, poses, *, method: EvaluationMethod = "minkowski") -> 
         ``"minkowski"``: the batch engine (`mcdpr.engine.planar.planar`), for any number of poses.
         ``"hsm"`` and ``"hull"``: the paper's methods, one polygon per pose; the same numbers,
         orders of magnitude slower.
+    clearance : bool
+        For robots with obstacles, bodies or length limits: also compute the clearance and the
+        reasons (False: the classes only, as maps do).
 
     Returns
     -------
@@ -102,21 +128,21 @@ def evaluate(robot: Robot, poses, *, method: EvaluationMethod = "minkowski") -> 
     if method not in ("minkowski", "hsm", "hull"):
         raise ValueError(f"unknown method {method!r}; expected 'minkowski', 'hsm' or 'hull'")
     if not robot.is_planar_point:
-        return evaluate_nd(robot, poses, method=method)
+        return evaluate_nd(robot, poses, method=method, clearance=clearance)
     if method != "minkowski":
         P, _ = as_poses(robot, poses)
         margin, cable_margin = _margins_per_pose(robot, P, method)
-        return Evaluation(P, margin, cable_margin, classify(margin, cable_margin))
+        return _with_conditions(robot, Evaluation(P, margin, cable_margin, classify(margin, cable_margin)), clearance)
     P = np.asarray(poses, dtype=float)
     if P.ndim != 2 or P.shape[1] != robot.dim or not np.isfinite(P).all():
         P, _ = as_poses(robot, P)  # one pose, or raises the error for a wrong shape or value
     margin, cable_margin, defined = engine.margins(robot, P)
     if not defined.all():
         raise exit_point_error(robot, P, int(np.argmin(defined)))
-    return Evaluation(P, margin, cable_margin, classify(margin, cable_margin))
+    return _with_conditions(robot, Evaluation(P, margin, cable_margin, classify(margin, cable_margin)), clearance)
 
 
-def evaluate_nd(robot: Robot, poses, *, method: EvaluationMethod = "minkowski") -> Evaluation:
+def evaluate_nd(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", clearance: bool = True) -> Evaluation:
     """Margins and classes of a robot of any kind at each pose.
 
     Parameters
@@ -139,7 +165,8 @@ def evaluate_nd(robot: Robot, poses, *, method: EvaluationMethod = "minkowski") 
         from mcdpr.engine.general import margins_nd
 
         margin, cable_margin, tipping_margin = margins_nd(robot, P)
-        return Evaluation(P, margin, cable_margin, classify_nd(margin, cable_margin, tipping_margin), tipping_margin)
+        status = classify_nd(margin, cable_margin, tipping_margin)
+        return _with_conditions(robot, Evaluation(P, margin, cable_margin, status, tipping_margin), clearance)
     R = robot.required_wrench_set
     margin = np.empty(len(P))
     cable_margin = np.empty(len(P))
@@ -151,4 +178,4 @@ def evaluate_nd(robot: Robot, poses, *, method: EvaluationMethod = "minkowski") 
             a_tip = compute_wrench_set_nd(robot, p, tipping=True, friction=False, method=method)
             tipping_margin[i] = capacity_margin(a_tip, R)
     status = classify_nd(margin, cable_margin, tipping_margin)
-    return Evaluation(P, margin, cable_margin, status, tipping_margin)
+    return _with_conditions(robot, Evaluation(P, margin, cable_margin, status, tipping_margin), clearance)

@@ -23,15 +23,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from mcdpr.analysis.evaluate import EvaluationMethod, evaluate
+from mcdpr.engine.conditions import apply_conditions
 from mcdpr.engine.general import feasibility_status, pack_robot_nd
 from mcdpr.errors import McdprError
 from mcdpr.model.robot import Robot
-from mcdpr.status import REPORT_ORDER, Status, classify
+from mcdpr.status import CONDITION_CLASSES, REPORT_ORDER, Status
 
 
-def class_summary(status: np.ndarray, cell_size: float, size_key: str, *, models_slip: bool) -> dict:
+def class_summary(
+    status: np.ndarray, cell_size: float, size_key: str, *, models_slip: bool, models_conditions: bool = False
+) -> dict:
     """Count, fraction and size (``size_key``: area or volume of ``cell_size`` per cell) of each class,
-    in `REPORT_ORDER`; ``slipping`` only for robots that model slip."""
+    in `REPORT_ORDER`; ``slipping`` only for robots that model slip, ``out_of_reach`` and
+    ``interference`` only for robots with length limits, obstacles or bodies."""
     counts = np.bincount(status.ravel(), minlength=len(Status))
     return {
         s.label: {
@@ -40,7 +44,7 @@ def class_summary(status: np.ndarray, cell_size: float, size_key: str, *, models
             size_key: float(counts[s] * cell_size),
         }
         for s in REPORT_ORDER
-        if s != Status.SLIPPING or models_slip
+        if (s != Status.SLIPPING or models_slip) and (s not in CONDITION_CLASSES or models_conditions)
     }
 
 
@@ -62,6 +66,8 @@ class WorkspaceMap:
     status: np.ndarray
     models_slip: bool = False
     """Whether the robot models wheel slip (then ``slipping`` is one of the classes)."""
+    models_conditions: bool = False
+    """Whether the robot has length limits, obstacles or bodies (``out_of_reach``, ``interference``)."""
 
     @property
     def cell_area(self) -> float:
@@ -69,7 +75,13 @@ class WorkspaceMap:
 
     def summary(self) -> dict:
         """Count, fraction and area (m²) of each class."""
-        return class_summary(self.status, self.cell_area, "area_m2", models_slip=self.models_slip)
+        return class_summary(
+            self.status,
+            self.cell_area,
+            "area_m2",
+            models_slip=self.models_slip,
+            models_conditions=self.models_conditions,
+        )
 
 
 def default_bounds(robot: Robot) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -119,20 +131,21 @@ def compute_workspace(
     y = y_range[0] + (np.arange(ny) + 0.5) * (y_range[1] - y_range[0]) / ny
     margin = np.empty((ny, nx))
     cable_margin = np.empty((ny, nx))
+    status = np.empty((ny, nx), dtype=np.int8)
     step = rows_per_chunk or max(1, 262_144 // nx)
     for start in range(0, ny, step):
         rows = y[start : start + step]
         poses = np.empty((len(rows) * nx, 2))
         poses[:, 0] = np.tile(x, len(rows))
         poses[:, 1] = np.repeat(rows, nx)
-        ev = evaluate(robot, poses, method=method)
+        ev = evaluate(robot, poses, method=method, clearance=False)
+        status[start : start + len(rows)] = ev.status.reshape(len(rows), nx)
         margin[start : start + len(rows)] = ev.margin.reshape(len(rows), nx)
         cable_margin[start : start + len(rows)] = ev.cable_margin.reshape(len(rows), nx)
         if progress is not None:
             progress(min(ny, start + step) * nx, ny * nx)
-    return WorkspaceMap(
-        x, y, (*map(float, x_range), *map(float, y_range)), margin, cable_margin, classify(margin, cable_margin)
-    )
+    extent = (*map(float, x_range), *map(float, y_range))
+    return WorkspaceMap(x, y, extent, margin, cable_margin, status, models_conditions=robot.has_conditions)
 
 
 def _centres(lo: float, hi: float, n: int) -> np.ndarray:
@@ -179,6 +192,7 @@ class VolumeMap:
     orientation: np.ndarray
     status: np.ndarray
     models_slip: bool = False
+    models_conditions: bool = False
 
     @property
     def cell_volume(self) -> float:
@@ -187,18 +201,27 @@ class VolumeMap:
 
     def summary(self) -> dict:
         """Count, fraction and volume (m³) of each class."""
-        return class_summary(self.status, self.cell_volume, "volume_m3", models_slip=self.models_slip)
+        return class_summary(
+            self.status,
+            self.cell_volume,
+            "volume_m3",
+            models_slip=self.models_slip,
+            models_conditions=self.models_conditions,
+        )
 
     def slice_at(self, z: float) -> WorkspaceMap:
         """The horizontal slice of voxels nearest height ``z``, as a `WorkspaceMap` in ``x, y``."""
         k = int(np.argmin(np.abs(self.z - z)))
         status = self.status[k]
-        return WorkspaceMap(self.x, self.y, self.extent[:4], None, None, status, self.models_slip)
+        return WorkspaceMap(
+            self.x, self.y, self.extent[:4], None, None, status, self.models_slip, self.models_conditions
+        )
 
 
 def _classify_grid(robot, positions: np.ndarray, orientation: np.ndarray, packed) -> np.ndarray:
     poses = np.hstack([positions, np.broadcast_to(orientation, (len(positions), len(orientation)))])
-    return feasibility_status(packed, poses, robot_for_lp=robot)
+    status = feasibility_status(packed, poses, robot_for_lp=robot)
+    return apply_conditions(robot, poses, status, clearance=False)[0]
 
 
 def compute_volume_map(
@@ -237,7 +260,7 @@ def compute_volume_map(
         if progress is not None:
             progress((k + 1) * nx * ny, nx * ny * nz)
     extent = tuple(float(v) for r in ranges for v in r)
-    return VolumeMap(x, y, z, extent, angles, status, robot.has_friction)
+    return VolumeMap(x, y, z, extent, angles, status, robot.has_friction, robot.has_conditions)
 
 
 def compute_slice(
@@ -289,4 +312,4 @@ def compute_planar_map(
     if progress is not None:
         progress(nx * ny, nx * ny)
     extent = (*map(float, x_range), *map(float, y_range))
-    return WorkspaceMap(x, y, extent, None, None, status.reshape(ny, nx), robot.has_friction)
+    return WorkspaceMap(x, y, extent, None, None, status.reshape(ny, nx), robot.has_friction, robot.has_conditions)

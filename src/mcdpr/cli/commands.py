@@ -76,12 +76,10 @@ def cmd_aws(args) -> int:
         print(f"  {name}: {len(ws.vertices)} vertices, {len(ws.normals)} facets, capacity margin {m:.6g} N")
         for n, d, label in zip(ws.normals, ws.offsets, ws.labels, strict=True):
             print(f"    [{n[0]: .6f}, {n[1]: .6f}] . f <= {d:.6g}   {label}")
-    from mcdpr.status import classify
+    from mcdpr.status import STATUS_LABELS, classify
 
-    status = classify(np.array([m2]), np.array([m1]))[0]
-    from mcdpr.status import STATUS_LABELS
-
-    print(f"  status: {STATUS_LABELS[status]}")
+    status, why = _conditions_line(robot, pose, classify(np.array([m2]), np.array([m1])))
+    print(f"  status: {STATUS_LABELS[status]}{why}")
     if args.json:
         data = {
             "robot": robot.name,
@@ -107,6 +105,27 @@ def cmd_aws(args) -> int:
     return 0
 
 
+def _csv_text(text: str) -> str:
+    """A CSV cell: quoted when it holds a comma or a quote (names in robot files may)."""
+    return '"' + text.replace('"', '""') + '"' if ("," in text or '"' in text) else text
+
+
+def _conditions_line(robot, pose, status):
+    """The class at one pose once the geometric conditions are checked, and why it is unusable
+    (the rule of `mcdpr.engine.conditions.apply_conditions`)."""
+    import numpy as np
+
+    from mcdpr.engine.conditions import apply_conditions
+
+    status, found = apply_conditions(robot, np.asarray(pose, float)[None, :], status)
+    if found is None:
+        return int(status[0]), ""
+    text = f"; clearance {found.clearance[0]:.6g} m"
+    if found.code[0]:
+        text = f": the pose is unusable, {found.reason(robot, 0)}" + text
+    return int(status[0]), text
+
+
 def cmd_evaluate(args) -> int:
     from mcdpr._files import check_output_path, format_float, read_points_csv, write_text
     from mcdpr.analysis.evaluate import evaluate
@@ -122,10 +141,14 @@ def cmd_evaluate(args) -> int:
         ev = evaluate(robot, poses, method=args.method)
     except PoseError as error:
         raise PoseError(f"{args.poses}: {error}") from None
-    lines = [",".join(columns) + ",margin,cable_margin,status"]
+    extra = ev.clearance is not None
+    lines = [",".join(columns) + ",margin,cable_margin,status" + (",clearance,reason" if extra else "")]
     labels = ev.status_labels
-    for pose, m, c, s in zip(poses, ev.margin, ev.cable_margin, labels, strict=True):
-        lines.append(",".join(format_float(v) for v in pose) + f",{format_float(m)},{format_float(c)},{s}")
+    for k, (pose, m, c, s) in enumerate(zip(poses, ev.margin, ev.cable_margin, labels, strict=True)):
+        line = ",".join(format_float(v) for v in pose) + f",{format_float(m)},{format_float(c)},{s}"
+        if extra:
+            line += f",{format_float(ev.clearance[k])},{_csv_text(ev.reasons[k])}"
+        lines.append(line)
     write_text(args.output, "\n".join(lines) + "\n")
     counts = ev.counts()
     print(f"{len(poses)} poses: " + ", ".join(f"{v} {k}" for k, v in counts.items()) + f" -> {args.output}")
@@ -394,9 +417,13 @@ def aws_nd(robot, args) -> int:
         sets["A_tipping"] = ("A with tipping, no slip", a_tip)
     margins = {key: capacity_margin(ws, R) for key, (_, ws) in sets.items()}
     spaces = tension_spaces_nd(robot, pose)
-    status = classify_nd(
-        np.array([margins["A2"]]), np.array([margins["A1"]]), np.array([margins.get("A_tipping", margins["A2"])])
-    )[0]
+    status, why = _conditions_line(
+        robot,
+        pose,
+        classify_nd(
+            np.array([margins["A2"]]), np.array([margins["A1"]]), np.array([margins.get("A_tipping", margins["A2"])])
+        ),
+    )
     coords = ", ".join(f"{c} = {v:g}" for c, v in zip(columns, pose, strict=True))
     print(f"{robot.name} at {coords}, method {args.method}, wrench dimension {robot.wrench_dim}")
     if robot.wrench_dim > robot.dim:
@@ -410,7 +437,7 @@ def aws_nd(robot, args) -> int:
             f"  {name}: dimension {ws.dimension}, {len(ws.vertices)} vertices, {len(ws.normals)} facets "
             f"({constrained} depend on a base constraint), capacity margin {margins[key]:.6g} N"
         )
-    print(f"  status: {STATUS_LABELS[status]}")
+    print(f"  status: {STATUS_LABELS[status]}{why}")
     if args.json:
         data = {
             "robot": robot.name,

@@ -16,7 +16,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from mcdpr.errors import McdprError, RobotFileError
-from mcdpr.model.robot import Base, Cable, Robot
+from mcdpr.model.robot import Base, Cable, Obstacle, Robot
 
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 # A point is a list of coordinates: 2 for planar robots (x, y), 3 for spatial robots (x, y, z).
@@ -31,6 +31,114 @@ class _Spec(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=False)
 
 
+Point2 = Annotated[list[FiniteFloat], Field(min_length=2, max_length=2)]
+Range = Annotated[list[FiniteFloat], Field(min_length=2, max_length=2)]
+
+
+class PrismSpec(_Spec):
+    footprint: list[Point2] = Field(description="Convex polygon on the ground, [[x, y], ...], m.")
+    height: FiniteFloat = Field(gt=0, description="Height of the prism above z = 0, m.")
+
+
+class BoxSpec(_Spec):
+    min: Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)]
+    max: Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)]
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        for k, (lo, hi) in enumerate(zip(self.min, self.max, strict=True)):
+            if lo > hi:
+                raise _FieldError("max", f"min[{k}] ({lo}) exceeds max[{k}] ({hi})")
+        return self
+
+
+class CylinderSpec(_Spec):
+    center: Point2 = Field(description="Axis position (x, y), m.")
+    radius: FiniteFloat = Field(description="Radius, m, > 0.")
+    height: FiniteFloat = Field(gt=0, description="Height above z = 0, m.")
+
+    @field_validator("radius")
+    @classmethod
+    def _radius(cls, value):
+        if value <= 0:
+            raise ValueError(f"the radius must be > 0, got {value}")
+        return value
+
+
+class ObstacleSpec(_Spec):
+    name: str | None = None
+    polygon: list[Point2] | None = Field(None, description="Planar robots: a simple polygon [[x, y], ...], m.")
+    box: BoxSpec | None = Field(None, description="Spatial robots: an axis-aligned box {min, max}, m.")
+    cylinder: CylinderSpec | None = Field(None, description="Spatial robots: a vertical cylinder, m.")
+
+    @model_validator(mode="after")
+    def _one_shape(self):
+        given = [k for k in ("polygon", "box", "cylinder") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError("give exactly one of polygon, box or cylinder")
+        if self.polygon is not None:
+            _check_polygon("polygon", self.polygon)
+        return self
+
+
+class DynamicSpec(_Spec):
+    acceleration: list[Range] = Field(
+        description="End-effector accelerations [[a_min, a_max], ...], one range per position coordinate, m/s^2."
+    )
+    angular_acceleration: list[Range] | None = Field(
+        None,
+        description="Rigid bodies: [[alpha_min, alpha_max], ...] per rotation axis (1 planar, 3 spatial), rad/s^2.",
+    )
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        for key in ("acceleration", "angular_acceleration"):
+            for k, (lo, hi) in enumerate(getattr(self, key) or ()):
+                if lo > hi:
+                    raise _FieldError(f"{key}[{k}]", f"the lower bound ({lo}) exceeds the upper ({hi})")
+        return self
+
+
+def _check_polygon(field: str, vertices, *, convex: bool = False) -> None:
+    """A simple polygon: three or more vertices, an area, no two edges crossing."""
+    if len(vertices) < 3:
+        raise _FieldError(field, f"a polygon needs three or more vertices, got {len(vertices)}")
+    v = np.array(vertices, float)
+    k = len(v)
+    scale = max(1.0, float(np.abs(v).max()))
+    area = 0.5 * float(np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1]))
+    if abs(area) <= 1e-12 * scale**2:
+        raise _FieldError(field, "the polygon has no area")
+
+    def orient(a, b, c):
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+    def on(a, b, c):  # c on segment ab, given collinear
+        return min(a[0], b[0]) <= c[0] <= max(a[0], b[0]) and min(a[1], b[1]) <= c[1] <= max(a[1], b[1])
+
+    def meet(p, q, r, s):
+        o1, o2, o3, o4 = orient(p, q, r), orient(p, q, s), orient(r, s, p), orient(r, s, q)
+        if o1 * o2 < 0 and o3 * o4 < 0:
+            return True
+        return any(
+            o == 0 and on(a, b, c) for o, a, b, c in ((o1, p, q, r), (o2, p, q, s), (o3, r, s, p), (o4, r, s, q))
+        )
+
+    for i in range(k):
+        if np.all(v[i] == v[(i + 1) % k]):
+            raise _FieldError(f"{field}[{(i + 1) % k}]", "repeats the previous vertex")
+    for i in range(k):
+        for j in range(i + 1, k):
+            if j == i + 1 or (i == 0 and j == k - 1):
+                continue  # adjacent edges share a vertex
+            if meet(v[i], v[(i + 1) % k], v[j], v[(j + 1) % k]):
+                raise _FieldError(field, f"the polygon intersects itself (edges {i} and {j} meet)")
+    if convex:
+        turns = [orient(v[i], v[(i + 1) % k], v[(i + 2) % k]) for i in range(k)]
+        if min(turns) < -1e-12 * scale**2 and max(turns) > 1e-12 * scale**2:
+            raise _FieldError(field, "a spatial footprint must be a convex polygon")
+
+
 class CableSpec(_Spec):
     name: str | None = None
     exit_point: Point = Field(description="Cable exit point a_ij on the base, m.")
@@ -42,7 +150,20 @@ class CableSpec(_Spec):
     tension: Annotated[list[FiniteFloat], Field(min_length=2, max_length=2)] = Field(
         description="Tension limits [t_min, t_max], N, with 0 <= t_min <= t_max."
     )
+    length: Annotated[list[FiniteFloat], Field(min_length=2, max_length=2)] | None = Field(
+        None, description="Allowed cable length [l_min, l_max], m, 0 <= l_min <= l_max (winch drum, minimum length)."
+    )
     description: str | None = None
+
+    @field_validator("length")
+    @classmethod
+    def _length(cls, value):
+        if value is not None:
+            if value[0] < 0:
+                raise ValueError(f"l_min must be >= 0, got {value[0]}")
+            if value[0] > value[1]:
+                raise ValueError(f"l_min ({value[0]}) exceeds l_max ({value[1]})")
+        return value
 
     @field_validator("tension")
     @classmethod
@@ -67,6 +188,11 @@ class BaseSpec(_Spec):
         None, ge=0, description="Coulomb friction coefficient of the base on the ground (wheel slip); none: no slip."
     )
     cables: list[CableSpec] = Field(min_length=1)
+    body: list[Point2] | PrismSpec | None = Field(
+        None,
+        description="The base's outline, which no other base's cable (nor its own, away from its exit point) may "
+        "touch: planar, a simple polygon [[x, y], ...]; spatial, a prism {footprint: convex polygon, height}, m.",
+    )
     description: str | None = None
 
 
@@ -79,7 +205,10 @@ class EndEffectorSpec(_Spec):
     )
     mass: FiniteFloat = Field(ge=0, description="Mass of the end-effector, kg.")
     inertia: list[FiniteFloat] | None = Field(
-        None, description="Optional inertia (not used by the statics), kg m^2, for simulators."
+        None,
+        description="Rotational inertia about the centre of mass, kg m^2, for the dynamics of rigid bodies: "
+        "planar body [I_zz]; rigid body [I_xx, I_yy, I_zz] or [I_xx, I_yy, I_zz, I_xy, I_xz, I_yz] "
+        "(world frame at the reference orientation).",
     )
 
 
@@ -105,6 +234,14 @@ class RobotSpec(_Spec):
         min_length=1,
         description="Vertices of the required wrench set: forces the cables must apply on the "
         "end-effector, N. Default: the force that holds the end-effector's weight, (0, m g).",
+    )
+    dynamic: DynamicSpec | None = Field(
+        None,
+        description="Instead of required_wrench_set: a box of end-effector accelerations; the required wrench set "
+        "is then m (a - g) (and I alpha) over the box's corners (the dynamic workspace).",
+    )
+    obstacles: list[ObstacleSpec] = Field(
+        default_factory=list, description="Things no cable may touch: polygons (planar), boxes and cylinders (spatial)."
     )
 
     @model_validator(mode="after")
@@ -152,11 +289,82 @@ class RobotSpec(_Spec):
                     )
             if dim == 3:
                 _check_support_polygon(where, base.contacts)
+        _check_conditions(self, dim)
         if self.required_wrench_set is not None:
             for k, r in enumerate(self.required_wrench_set):
                 if len(r) != wrench_dim:
                     raise _FieldError(f"required_wrench_set[{k}]", f"has {len(r)} components, expected {wrench_dim}")
         return self
+
+
+def _check_conditions(spec: RobotSpec, dim: int) -> None:
+    """Obstacles, bodies, inertia and accelerations that fit the robot's kind."""
+    for k, obstacle in enumerate(spec.obstacles):
+        shape = "polygon" if obstacle.polygon is not None else ("box" if obstacle.box is not None else "cylinder")
+        if (shape == "polygon") != (dim == 2):
+            allowed = "polygon" if dim == 2 else "box or cylinder"
+            raise _FieldError(f"obstacles[{k}].{shape}", f"a {dim}-D robot takes {allowed} obstacles")
+    for j, base in enumerate(spec.bases):
+        where = f"bases[{j}].body"
+        if base.body is None:
+            continue
+        if dim == 2:
+            if not isinstance(base.body, list):
+                raise _FieldError(where, "a planar base's body is a polygon [[x, y], ...]")
+            _check_polygon(where, base.body)
+            body = np.array(base.body, float)
+            for i, cable in enumerate(base.cables):
+                if _strictly_inside(body, np.array(cable.exit_point)):
+                    raise _FieldError(
+                        f"bases[{j}].cables[{i}].exit_point",
+                        "lies inside its base's body: put it on the outline or outside",
+                    )
+        else:
+            if isinstance(base.body, list):
+                raise _FieldError(where, "a spatial base's body is a prism {footprint: [[x, y], ...], height}")
+            _check_polygon(f"{where}.footprint", base.body.footprint, convex=True)
+    kind = spec.end_effector.kind
+    inertia = spec.end_effector.inertia
+    if inertia is not None:
+        sizes = {"planar_body": (1,), "rigid_body": (3, 6)}.get(kind)
+        if sizes is None:
+            raise _FieldError("end_effector.inertia", "a point mass has no rotational inertia")
+        if len(inertia) not in sizes:
+            raise _FieldError("end_effector.inertia", f"give {' or '.join(map(str, sizes))} values, got {len(inertia)}")
+        if any(v < 0 for v in inertia[:3]):
+            raise _FieldError("end_effector.inertia", "the principal moments must be >= 0")
+    if spec.dynamic is not None:
+        if spec.required_wrench_set is not None:
+            raise _FieldError("dynamic", "give either required_wrench_set or dynamic, not both")
+        if len(spec.dynamic.acceleration) != dim:
+            raise _FieldError(
+                "dynamic.acceleration", f"give {dim} ranges (one per coordinate), got {len(spec.dynamic.acceleration)}"
+            )
+        angular = spec.dynamic.angular_acceleration
+        rotations = {"planar_body": 1, "rigid_body": 3}.get(kind, 0)
+        if angular is not None:
+            if rotations == 0:
+                raise _FieldError("dynamic.angular_acceleration", "a point mass has no angular acceleration")
+            if len(angular) != rotations:
+                raise _FieldError("dynamic.angular_acceleration", f"give {rotations} range(s), got {len(angular)}")
+            if inertia is None and any(v != 0 for r in angular for v in r):
+                raise _FieldError("end_effector.inertia", "angular accelerations need the end-effector's inertia")
+
+
+def _strictly_inside(polygon: np.ndarray, point: np.ndarray) -> bool:
+    """Whether ``point`` is inside ``polygon`` and farther than 1e-9 m from its edges."""
+    x, y = point
+    inside = False
+    k = len(polygon)
+    for i in range(k):
+        (x0, y0), (x1, y1) = polygon[i], polygon[(i + 1) % k]
+        if (y0 > y) != (y1 > y) and x < x0 + (y - y0) * (x1 - x0) / (y1 - y0):
+            inside = not inside
+        d = np.array([x1 - x0, y1 - y0])
+        s = np.clip(np.dot(point - polygon[i], d) / max(np.dot(d, d), 1e-300), 0.0, 1.0)
+        if np.linalg.norm(point - polygon[i] - s * d) <= 1e-9:
+            return False
+    return inside
 
 
 def _check_support_polygon(where: str, contacts) -> None:
@@ -253,7 +461,7 @@ def robot_from_dict(data: dict, *, path: str = "<robot>") -> Robot:
         field = _field_path(first["loc"])
         ctx_error = first.get("ctx", {}).get("error")
         if isinstance(ctx_error, _FieldError):
-            field = ctx_error.field
+            field = f"{field}.{ctx_error.field}" if field else ctx_error.field
             message = str(ctx_error)
         else:
             message = first["msg"].removeprefix("Value error, ")
@@ -290,6 +498,7 @@ def _robot_from_spec(spec: RobotSpec) -> Robot:
                 t_min=float(c.tension[0]),
                 t_max=float(c.tension[1]),
                 attachment=None if c.attachment is None else np.array(c.attachment),
+                length=None if c.length is None else tuple(c.length),
             )
             for i, c in enumerate(b.cables)
         )
@@ -302,9 +511,15 @@ def _robot_from_spec(spec: RobotSpec) -> Robot:
                 cables=cables,
                 fixed=b.fixed,
                 friction=None if b.friction is None else float(b.friction),
+                body=_body(b, b.name or f"M{j + 1}"),
             )
         )
     required = None if spec.required_wrench_set is None else np.array(spec.required_wrench_set)
+    acceleration = None
+    if spec.dynamic is not None:
+        acceleration = list(spec.dynamic.acceleration)
+        rotations = {"planar_body": 1, "rigid_body": 3}.get(spec.end_effector.kind, 0)
+        acceleration += list(spec.dynamic.angular_acceleration or [[0.0, 0.0]] * rotations)
     return Robot(
         name=spec.name,
         bases=tuple(bases),
@@ -315,8 +530,48 @@ def _robot_from_spec(spec: RobotSpec) -> Robot:
         source=spec.source or "",
         end_effector_kind=spec.end_effector.kind,
         characteristic_length=float(spec.characteristic_length),
-        metadata={} if spec.end_effector.inertia is None else {"inertia": list(spec.end_effector.inertia)},
+        obstacles=tuple(_obstacle(o, k) for k, o in enumerate(spec.obstacles)),
+        inertia=_inertia(spec.end_effector.inertia),
+        acceleration_set=None if acceleration is None else np.array(acceleration, float),
     )
+
+
+def _ccw(vertices) -> np.ndarray:
+    v = np.array(vertices, float)
+    area = np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1])
+    return v if area > 0 else v[::-1].copy()
+
+
+def _obstacle(o: ObstacleSpec, k: int) -> Obstacle:
+    name = o.name or f"obstacle {k + 1}"
+    if o.polygon is not None:
+        return Obstacle(name, "polygon", vertices=_ccw(o.polygon))
+    if o.box is not None:
+        return Obstacle(name, "box", lower=np.array(o.box.min), upper=np.array(o.box.max))
+    c = o.cylinder
+    return Obstacle(name, "cylinder", center=np.array(c.center), radius=float(c.radius), height=float(c.height))
+
+
+def _body(b: BaseSpec, base_name: str) -> Obstacle | None:
+    name = f"body of {base_name}"
+    if b.body is None:
+        return None
+    if isinstance(b.body, list):
+        return Obstacle(name, "polygon", vertices=_ccw(b.body))
+    return Obstacle(name, "prism", vertices=_ccw(b.body.footprint), height=float(b.body.height))
+
+
+def _inertia(values) -> np.ndarray | None:
+    if values is None:
+        return None
+    if len(values) == 1:
+        return np.array([[values[0]]], float)
+    inertia = np.diag(np.array(values[:3], float))
+    if len(values) == 6:
+        inertia[0, 1] = inertia[1, 0] = values[3]
+        inertia[0, 2] = inertia[2, 0] = values[4]
+        inertia[1, 2] = inertia[2, 1] = values[5]
+    return inertia
 
 
 def example_path(name: str) -> Path:

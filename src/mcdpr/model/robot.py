@@ -25,6 +25,32 @@ def _frozen_array(values, dtype=float) -> np.ndarray:
     return array
 
 
+def inertial_wrenches(robot: Robot, accelerations) -> np.ndarray:
+    """The wrenches the cables must apply to give the end-effector ``accelerations``.
+
+    ``w = (m (a − g), I α)`` for each row ``(a, α)`` of ``accelerations`` (shape (N, pose_dim):
+    linear accelerations, m/s², then angular accelerations, rad/s², for rigid bodies), with
+    ``g = (0, −g)`` or ``(0, 0, −g)``; moments about the centre of mass, the gyroscopic term
+    ``ω × I ω`` zero at zero angular velocity. Zero acceleration gives the static wrench that
+    holds the weight. Shape (N, wrench_dim), N.
+
+    Raises ``ValueError`` when angular accelerations are given for a body without ``inertia``.
+    """
+    acc = np.atleast_2d(np.asarray(accelerations, float))
+    dim = robot.dim
+    wrench = np.zeros((len(acc), robot.wrench_dim))
+    wrench[:, :dim] = robot.end_effector_mass * acc[:, :dim]
+    wrench[:, dim - 1] += robot.end_effector_mass * robot.gravity
+    if robot.wrench_dim > dim:
+        alpha = acc[:, dim:]
+        if robot.inertia is None:
+            if np.any(alpha != 0):
+                raise ValueError("angular accelerations need the end-effector's inertia")
+        else:
+            wrench[:, dim:] = alpha @ np.asarray(robot.inertia).T
+    return wrench
+
+
 @dataclass(frozen=True)
 class Cable:
     """One cable: its exit point on the base and its tension limits ``[t_min, t_max]`` in N.
@@ -38,11 +64,42 @@ class Cable:
     t_min: float
     t_max: float
     attachment: np.ndarray | None = None
+    length: tuple[float, float] | None = None
+    """Allowed cable length ``[l_min, l_max]`` (m) from exit point to attachment; None: no limits."""
 
     def __post_init__(self):
         object.__setattr__(self, "exit_point", _frozen_array(self.exit_point))
         if self.attachment is not None:
             object.__setattr__(self, "attachment", _frozen_array(self.attachment))
+        if self.length is not None:
+            object.__setattr__(self, "length", (float(self.length[0]), float(self.length[1])))
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """Something in the workspace that no cable may touch (`mcdpr.engine.conditions`).
+
+    ``kind`` is ``"polygon"`` (planar robots: a simple polygon, ``vertices`` (k, 2)
+    counter-clockwise), ``"box"`` (spatial: ``lower`` and ``upper`` corners, (3,)) or
+    ``"cylinder"`` (spatial, vertical: ``center`` (x, y), ``radius``, from ``z = 0`` to
+    ``height``). Spatial base bodies are ``"prism"`` obstacles: a convex footprint ``vertices``
+    (k, 2) from ``z = 0`` to ``height``. All lengths in m.
+    """
+
+    name: str
+    kind: str
+    vertices: np.ndarray | None = None
+    lower: np.ndarray | None = None
+    upper: np.ndarray | None = None
+    center: np.ndarray | None = None
+    radius: float = 0.0
+    height: float = 0.0
+
+    def __post_init__(self):
+        for key in ("vertices", "lower", "upper", "center"):
+            value = getattr(self, key)
+            if value is not None:
+                object.__setattr__(self, key, _frozen_array(value))
 
 
 @dataclass(frozen=True)
@@ -62,6 +119,9 @@ class Base:
     cables: tuple[Cable, ...]
     fixed: bool = False
     friction: float | None = None
+    body: Obstacle | None = None
+    """The base's outline, which the other bases' cables (and its own, away from their exit
+    points) must not touch: a ``"polygon"`` (planar) or a ``"prism"`` (spatial); None: none."""
 
     def __post_init__(self):
         object.__setattr__(self, "center_of_mass", _frozen_array(self.center_of_mass))
@@ -99,6 +159,14 @@ class Robot:
     characteristic_length : float
         Length L (m) that makes moments commensurable with forces: the facets of a wrench set with
         moments are unit-normalised in the metric ``‖(f, m / L)‖`` (`mcdpr.statics.platform`).
+    obstacles : tuple of Obstacle
+        The environment the cables must not touch.
+    inertia : ndarray or None
+        Rotational inertia of a rigid end-effector about its centre of mass, kg m²: shape (1, 1)
+        (planar body) or (3, 3) (rigid body, world frame at the reference orientation).
+    acceleration_set : ndarray or None
+        The box of end-effector accelerations ``[[lo, hi], ...]`` (m/s², then rad/s² for
+        rigid bodies) from which ``required_wrench_set`` was made (`inertial_wrenches`), or None.
     """
 
     name: str
@@ -111,16 +179,34 @@ class Robot:
     metadata: dict = field(default_factory=dict, compare=False, hash=False)
     end_effector_kind: str = "point"
     characteristic_length: float = 1.0
+    obstacles: tuple[Obstacle, ...] = ()
+    inertia: np.ndarray | None = None
+    acceleration_set: np.ndarray | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "bases", tuple(self.bases))
-        if self.required_wrench_set is None:
-            weight = np.zeros(self.wrench_dim)
-            weight[self.dim - 1] = self.end_effector_mass * self.gravity
-            required = weight[None, :]
+        object.__setattr__(self, "obstacles", tuple(self.obstacles))
+        if self.inertia is not None:
+            object.__setattr__(self, "inertia", _frozen_array(np.atleast_2d(self.inertia)))
+        if self.acceleration_set is not None:
+            box = _frozen_array(self.acceleration_set)
+            object.__setattr__(self, "acceleration_set", box)
+            corners = np.array(np.meshgrid(*box, indexing="ij")).reshape(len(box), -1).T
+            required = np.unique(inertial_wrenches(self, corners), axis=0)
+        elif self.required_wrench_set is None:
+            required = inertial_wrenches(self, np.zeros((1, self.pose_dim)))
         else:
             required = np.atleast_2d(self.required_wrench_set)
         object.__setattr__(self, "required_wrench_set", _frozen_array(required))
+
+    @property
+    def has_conditions(self) -> bool:
+        """Whether the robot has obstacles, base bodies or cable length limits to check."""
+        return (
+            bool(self.obstacles)
+            or any(b.body is not None for b in self.bases)
+            or any(c.length is not None for c in self.cables)
+        )
 
     @property
     def dim(self) -> int:
@@ -185,4 +271,4 @@ class Robot:
         return replace(self, bases=tuple(replace(b, fixed=True) for b in self.bases))
 
     def with_required_wrench_set(self, vertices) -> Robot:
-        return replace(self, required_wrench_set=np.atleast_2d(np.asarray(vertices, float)))
+        return replace(self, required_wrench_set=np.atleast_2d(np.asarray(vertices, float)), acceleration_set=None)

@@ -18,12 +18,16 @@ STATUS_COLOURS = {
     Status.TIPPING: "#1f5fbf",
     Status.INFEASIBLE: "#d62728",
     Status.SLIPPING: "#ff9f1c",
+    Status.OUT_OF_REACH: "#7f7f7f",
+    Status.INTERFERENCE: "#8c3cb4",
 }
 STATUS_TEXT = {
     Status.FEASIBLE: "feasible",
     Status.TIPPING: "a base tips",
     Status.INFEASIBLE: "cables cannot hold it",
     Status.SLIPPING: "a base slips",
+    Status.OUT_OF_REACH: "a cable too short or long",
+    Status.INTERFERENCE: "a cable touches something",
 }
 
 
