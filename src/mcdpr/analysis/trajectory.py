@@ -15,9 +15,43 @@ from mcdpr._files import finite_or_text, format_float
 from mcdpr.analysis.evaluate import Evaluation, evaluate
 from mcdpr.analysis.tension_distribution import TensionDistribution, distribute_tensions
 from mcdpr.errors import McdprError
-from mcdpr.model.robot import Robot
+from mcdpr.model.robot import Robot, inertial_wrenches
 from mcdpr.statics.planar import as_poses
 from mcdpr.status import Status
+
+
+def path_accelerations(times, poses) -> np.ndarray:
+    """Accelerations along a timed path by finite differences, shape (N, d) (m/s², rad/s²).
+
+    At waypoint ``k`` the second derivative of the parabola through waypoints ``k − 1, k,
+    k + 1`` (exact for quadratic motion, second-order accurate for uniform steps):
+    ``a_k = 2 ((p_{k+1} − p_k) / h_k − (p_k − p_{k−1}) / h_{k−1}) / (h_{k−1} + h_k)`` with
+    ``h_k = t_{k+1} − t_k``. The first and last waypoints take the value of their neighbour
+    (the parabola through the first or last three). Fewer than three waypoints: zero.
+
+    Examples
+    --------
+    >>> t = np.array([0.0, 1.0, 3.0, 4.0])
+    >>> path_accelerations(t, np.column_stack([t**2, 0 * t])).tolist()   # x = t^2: a = 2
+    [[2.0, 0.0], [2.0, 0.0], [2.0, 0.0], [2.0, 0.0]]
+    """
+    t = np.asarray(times, float)
+    P = np.asarray(poses, float)
+    acc = np.zeros_like(P)
+    if len(t) < 3:
+        return acc
+    h = np.diff(t)[:, None]
+    v = np.diff(P, axis=0) / h
+    acc[1:-1] = 2.0 * (v[1:] - v[:-1]) / (h[:-1] + h[1:])
+    acc[0], acc[-1] = acc[1], acc[-2]
+    return acc
+
+
+def required_along_path(robot: Robot, times, poses) -> tuple[np.ndarray, np.ndarray]:
+    """Accelerations (`path_accelerations`) and the wrench each waypoint needs, ``m (a − g)``
+    (`mcdpr.model.robot.inertial_wrenches`): shapes (N, pose_dim) and (N, wrench_dim)."""
+    acc = path_accelerations(times, poses)
+    return acc, inertial_wrenches(robot, acc)
 
 
 @dataclass(frozen=True)
@@ -38,6 +72,11 @@ class TrajectoryAnalysis:
     cable_limited : TensionDistribution
         Tensions within the cable limits only (``tipping=False``): what the cables would have
         to pull where no stabilising tensions exist; their contact forces show the lifting wheel.
+    accelerations : ndarray of shape (N, 2) or None
+        With times: the end-effector's accelerations (`path_accelerations`), m/s².
+    dynamic : Evaluation or None
+        With times: each waypoint checked against its own required wrench ``m (a − g)``
+        (`required_along_path`); ``evaluation`` is the static check (the robot's required set).
     """
 
     poses: np.ndarray
@@ -45,6 +84,8 @@ class TrajectoryAnalysis:
     evaluation: Evaluation
     stabilising: TensionDistribution
     cable_limited: TensionDistribution
+    accelerations: np.ndarray | None = None
+    dynamic: Evaluation | None = None
 
     def __len__(self) -> int:
         return len(self.poses)
@@ -87,6 +128,21 @@ class TrajectoryAnalysis:
         return int(hits[0]) if len(hits) else None
 
     @property
+    def first_dynamic_only(self) -> int | None:
+        """The first waypoint that is statically feasible but not dynamically, or None."""
+        if self.dynamic is None:
+            return None
+        hits = np.flatnonzero((self.status == Status.FEASIBLE) & (self.dynamic.status != Status.FEASIBLE))
+        return int(hits[0]) if len(hits) else None
+
+    @property
+    def dynamic_only(self) -> np.ndarray:
+        """Per waypoint: statically feasible but dynamically not (bool, shape (N,))."""
+        if self.dynamic is None:
+            return np.zeros(len(self), dtype=bool)
+        return (self.status == Status.FEASIBLE) & (self.dynamic.status != Status.FEASIBLE)
+
+    @property
     def reasons(self) -> tuple[str, ...]:
         """Why no stabilising tensions exist at each waypoint ("" where they do)."""
         return self.stabilising.reasons
@@ -125,12 +181,35 @@ def analyse_trajectory(robot: Robot, path, *, times=None) -> TrajectoryAnalysis:
             raise McdprError("times must be finite, one per waypoint")
         if np.any(np.diff(times) <= 0):
             raise McdprError("times must be increasing")
+    acc = dynamic = None
+    if times is not None:
+        acc, dynamic = evaluate_dynamics(robot, times, P)
     return TrajectoryAnalysis(
         poses=P,
         times=times,
         evaluation=evaluate(robot, P),
         stabilising=distribute_tensions(robot, P),
         cable_limited=distribute_tensions(robot, P, tipping=False),
+        accelerations=acc,
+        dynamic=dynamic,
+    )
+
+
+def evaluate_dynamics(robot: Robot, times, poses) -> tuple[np.ndarray, Evaluation]:
+    """Each waypoint of a timed path against its own required wrench (`required_along_path`):
+    the accelerations and the `Evaluation` (margins against that wrench, classes)."""
+    acc, required = required_along_path(robot, times, poses)
+    parts = [evaluate(robot.with_required_wrench_set(required[k]), poses[k : k + 1]) for k in range(len(poses))]
+    first = parts[0]
+    clearance = None if first.clearance is None else np.concatenate([e.clearance for e in parts])
+    return acc, Evaluation(
+        poses=np.asarray(poses, float),
+        margin=np.concatenate([e.margin for e in parts]),
+        cable_margin=np.concatenate([e.cable_margin for e in parts]),
+        status=np.concatenate([e.status for e in parts]),
+        clearance=clearance,
+        reasons=None if first.reasons is None else tuple(r for e in parts for r in e.reasons),
+        models_conditions=first.models_conditions,
     )
 
 
@@ -141,7 +220,10 @@ def _cell(value) -> str:
 def trajectory_table(robot: Robot, report: TrajectoryAnalysis) -> tuple[list[str], list[list[str]]]:
     """Header and rows of the per-waypoint table (CSV): empty cells where nothing exists."""
     header = ["index", "x", "y"] + (["t"] if report.times is not None else [])
-    header += ["status", "margin", "cable_margin", "tensions"]
+    header += ["status", "margin", "cable_margin"]
+    timed = report.dynamic is not None
+    header += ["ax", "ay", "dynamic_status", "dynamic_margin", "dynamic_only"] if timed else []
+    header += ["tensions"]
     header += [f"t_{c.name}" for c in robot.cables]
     mobile = [j for j, b in enumerate(robot.bases) if not b.fixed]
     header += [f"N_{robot.bases[j].name}_{side}" for j in mobile for side in ("left", "right")]
@@ -155,6 +237,10 @@ def trajectory_table(robot: Robot, report: TrajectoryAnalysis) -> tuple[list[str
         if report.times is not None:
             row.append(format_float(report.times[k]))
         row += [str(ev.status_labels[k]), format_float(ev.margin[k]), format_float(ev.cable_margin[k])]
+        if timed:
+            row += [format_float(v) for v in report.accelerations[k, :2]]
+            row += [str(report.dynamic.status_labels[k]), format_float(report.dynamic.margin[k])]
+            row.append("true" if report.dynamic_only[k] else "false")
         row.append(report.tension_source[k])
         row += [_cell(v) for v in tensions[k]]
         row += [_cell(forces[k, j, side]) for j in mobile for side in (0, 1)]
@@ -193,6 +279,15 @@ def trajectory_json(robot: Robot, report: TrajectoryAnalysis) -> dict:
                 "status": str(ev.status_labels[k]),
                 "margin": finite_or_text(float(ev.margin[k])),
                 "cable_margin": finite_or_text(float(ev.cable_margin[k])),
+                **(
+                    {
+                        "acceleration": report.accelerations[k].tolist(),
+                        "dynamic_status": str(report.dynamic.status_labels[k]),
+                        "dynamic_margin": finite_or_text(float(report.dynamic.margin[k])),
+                    }
+                    if report.dynamic is not None
+                    else {}
+                ),
                 "tensions_source": report.tension_source[k],
                 "tensions": {c.name: value(report.tensions[k, s]) for s, c in enumerate(robot.cables)},
                 "contact_forces": {
@@ -211,5 +306,6 @@ def trajectory_json(robot: Robot, report: TrajectoryAnalysis) -> dict:
         "counts": ev.counts(),
         "first_tipping": report.first_tipping,
         "first_not_feasible": report.first_not_feasible,
+        **({"first_dynamically_infeasible_only": report.first_dynamic_only} if report.dynamic is not None else {}),
         "waypoints": waypoints,
     }

@@ -268,6 +268,8 @@ def _poses_in(robot, path, poses):
 
 
 def cmd_trajectory(args) -> int:
+    import numpy as np
+
     from mcdpr._files import check_output_path, dumps_json, write_figure, write_text
     from mcdpr.analysis.trajectory import analyse_trajectory, trajectory_csv, trajectory_json
 
@@ -296,6 +298,22 @@ def cmd_trajectory(args) -> int:
     other = report.first_not_feasible
     if other is not None and other != first:
         print(f"  first waypoint that is not feasible: {other} ({report.evaluation.status_labels[other]})")
+    if report.dynamic is not None:
+        acc = report.accelerations
+        k_acc = int(np.linalg.norm(acc, axis=1).argmax())
+        print(
+            f"  accelerations by finite differences: largest {np.linalg.norm(acc[k_acc]):.6g} m/s^2 at waypoint {k_acc}"
+        )
+        dyn = report.dynamic_only
+        if dyn.any():
+            k = report.first_dynamic_only
+            print(
+                f"  statically feasible but dynamically not at {int(dyn.sum())} waypoint(s); first: {k} "
+                f"({poses[k, 0]:g}, {poses[k, 1]:g}), t = {times[k]:g} s, {report.dynamic.status_labels[k]} "
+                f"with a = ({acc[k, 0]:.4g}, {acc[k, 1]:.4g}) m/s^2"
+            )
+        else:
+            print("  dynamically: every statically feasible waypoint stays feasible with its acceleration")
     if args.csv:
         write_text(args.csv, trajectory_csv(robot, report))
         print(f"  table: {args.csv}")

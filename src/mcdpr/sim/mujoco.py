@@ -189,22 +189,29 @@ class AppliedTensions:
     source: tuple[str, ...]
 
 
-def applied_tensions(robot: Robot, poses) -> AppliedTensions:
-    """Stabilising tensions where they exist, else cable-limit tensions, else the closest ones."""
+def applied_tensions(robot: Robot, poses, *, force=None) -> AppliedTensions:
+    """Stabilising tensions where they exist, else cable-limit tensions, else the closest ones.
+
+    ``force`` (N, 2): the force the cables must apply at each pose (default: hold the weight).
+    """
     from scipy.optimize import lsq_linear
 
     P, _ = as_poses(robot, poses)
-    stable = distribute_tensions(robot, P)
+    forces = np.broadcast_to(
+        np.array([0.0, robot.end_effector_mass * robot.gravity]) if force is None else np.asarray(force, float),
+        P.shape,
+    )
+    stable = distribute_tensions(robot, P, force=forces)
     tensions = np.array(stable.tensions.filled(0.0))
     source = np.where(stable.feasible, "stabilising", "").astype(object)
     rest = np.flatnonzero(~stable.feasible)
     if len(rest):
-        cables = distribute_tensions(robot, P[rest], tipping=False)
+        cables = distribute_tensions(robot, P[rest], force=forces[rest], tipping=False)
         tensions[rest[cables.feasible]] = cables.tensions.filled(0.0)[cables.feasible]
         source[rest[cables.feasible]] = "cable_limits"
         t_min, t_max = robot.tension_limits
-        force = np.array([0.0, robot.end_effector_mass * robot.gravity])
         for k in rest[~cables.feasible]:
+            force = forces[k]
             W = wrench_matrix(robot, P[k])
             free = t_max > t_min
             fixed_part = W[:, ~free] @ t_min[~free]
@@ -454,8 +461,14 @@ def simulate_trajectory(
     tilt_threshold_deg: float = TILT_THRESHOLD_DEG,
     lift_threshold: float = LIFT_THRESHOLD,
     friction: float = FRICTION,
+    dynamic: bool = False,
 ) -> TrajectorySimulation:
     """Move the end-effector along ``path`` in one run and record the bases' tilt against time.
+
+    ``dynamic``: the cables apply the force that accelerates the end-effector along the timed
+    path, ``m (a − g)`` with ``a`` by `mcdpr.analysis.trajectory.path_accelerations`, instead of
+    the static one, and ``status``/``margin`` are the dynamic prediction (each waypoint against
+    its own required wrench). Needs ``times``.
 
     The end-effector (mocap) moves linearly between waypoints, reached at ``times`` (s,
     increasing; default `DEFAULT_WAYPOINT_INTERVAL` apart, starting at 0); the tensions of
@@ -474,8 +487,16 @@ def simulate_trajectory(
             raise McdprError("times must be finite, one per waypoint")
         if np.any(np.diff(T) <= 0):
             raise McdprError("times must be increasing")
-    ev = evaluate(robot, P)
-    applied = applied_tensions(robot, P)
+    if dynamic:
+        if times is None:
+            raise McdprError("a dynamic simulation needs the waypoints' times (a t column)")
+        from mcdpr.analysis.trajectory import evaluate_dynamics, required_along_path
+
+        _, ev = evaluate_dynamics(robot, T, P)
+        applied = applied_tensions(robot, P, force=required_along_path(robot, T, P)[1])
+    else:
+        ev = evaluate(robot, P)
+        applied = applied_tensions(robot, P)
     sim = _Model(robot, friction=friction, timestep=timestep)
     ramp_steps = int(round(ramp_time / timestep))
     move_steps = int(round((T[-1] - T[0]) / timestep))
