@@ -52,7 +52,9 @@ def _random_polygon(rng, centre, radius, k):
     """A simple (star-shaped, often non-convex) polygon, counter-clockwise."""
     angles = np.sort(rng.uniform(0, 2 * np.pi, k))
     radii = radius * rng.uniform(0.3, 1.0, k)
-    return np.column_stack([centre[0] + radii * np.cos(angles), centre[1] + radii * np.sin(angles)])
+    v = np.column_stack([centre[0] + radii * np.cos(angles), centre[1] + radii * np.sin(angles)])
+    area = np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1])
+    return v if area > 0 else v[::-1].copy()  # the kernel's convention: counter-clockwise
 
 
 def _shapely_depth(line: LineString, poly: Polygon, samples: int = 4001) -> float:
@@ -69,7 +71,7 @@ def _shapely_depth(line: LineString, poly: Polygon, samples: int = 4001) -> floa
 
 def test_segment_polygon_against_shapely_on_random_scenes():
     rng = np.random.default_rng(7)
-    checked_meet = checked_apart = 0
+    checked_meet = checked_apart = checked_convex = 0
     for _ in range(400):
         k = int(rng.integers(3, 9))
         poly = _random_polygon(rng, rng.uniform(-1, 1, 2), rng.uniform(0.2, 1.0), k)
@@ -80,6 +82,9 @@ def test_segment_polygon_against_shapely_on_random_scenes():
         meets = cond.segment_meets_polygon(*a, *b, poly, 0, k)
         assert meets == shape.intersects(line)
         value = cond.polygon_clearance(*a, *b, poly, 0, k)
+        if meets and shape.convex_hull.equals(shape):  # convex: the fast route gives the same depth
+            assert cond.polygon_clearance(*a, *b, poly, 0, k, True) == pytest.approx(value, abs=1e-12)
+            checked_convex += 1
         if meets:
             checked_meet += 1
             sampled = _shapely_depth(line, shape, 801)
@@ -89,7 +94,7 @@ def test_segment_polygon_against_shapely_on_random_scenes():
         else:
             checked_apart += 1
             assert value == pytest.approx(shape.distance(line), abs=1e-12)
-    assert checked_meet > 50 and checked_apart > 50
+    assert checked_meet > 50 and checked_apart > 50 and checked_convex > 10
 
 
 def test_segment_segment_against_shapely():

@@ -74,7 +74,7 @@ def _with_conditions(robot: Robot, ev: Evaluation, clearance: bool) -> Evaluatio
     status, found = apply_conditions(robot, ev.poses, ev.status, clearance=clearance)
     if found is None:
         return ev
-    reasons = tuple(found.reason(robot, i) for i in range(len(ev.poses))) if clearance else None
+    reasons = found.reasons(robot) if clearance else None
     return replace(ev, status=status, clearance=found.clearance, reasons=reasons, models_conditions=True)
 
 

@@ -401,10 +401,51 @@ def polygon_depth(ax, ay, bx, by, verts, i0, i1):
     return best
 
 
+@numba.njit(inline="always", **_JIT)
+def _line_slack(verts, i0, i1, m, x, y):
+    """``c_m − n_m · x``: the distance of (x, y) inside edge line m (negative outside it)."""
+    k = i1 - i0
+    wm = i0 + (m + 1) % k
+    ex, ey = verts[wm, 0] - verts[i0 + m, 0], verts[wm, 1] - verts[i0 + m, 1]
+    return -(ey * (x - verts[i0 + m, 0]) - ex * (y - verts[i0 + m, 1])) / math.sqrt(ex * ex + ey * ey)
+
+
 @numba.njit(**_JIT)
-def polygon_clearance(ax, ay, bx, by, verts, i0, i1):
+def _convex_inside(verts, i0, i1, x, y):
+    g = np.inf
+    for m in range(i1 - i0):
+        g = min(g, _line_slack(verts, i0, i1, m, x, y))
+    return g
+
+
+@numba.njit(**_JIT)
+def convex_depth(ax, ay, bx, by, verts, i0, i1):
+    """`polygon_depth` for a convex polygon: inside it the distance to the boundary is
+    ``g(s) = min_k (c_k − n_k · x(s))`` over its edge lines, concave and piecewise linear in the
+    segment's parameter, so its maximum over ``[0, 1]`` is at an end or where two lines cross."""
+    dx, dy = bx - ax, by - ay
+    k = i1 - i0
+    best = max(0.0, _convex_inside(verts, i0, i1, ax, ay), _convex_inside(verts, i0, i1, bx, by))
+    for i in range(k):
+        gi0 = _line_slack(verts, i0, i1, i, ax, ay)
+        gi1 = _line_slack(verts, i0, i1, i, bx, by) - gi0
+        for j in range(i + 1, k):
+            gj0 = _line_slack(verts, i0, i1, j, ax, ay)
+            gj1 = _line_slack(verts, i0, i1, j, bx, by) - gj0
+            if gi1 == gj1:
+                continue
+            t = (gj0 - gi0) / (gi1 - gj1)
+            if 0.0 <= t <= 1.0:
+                best = max(best, _convex_inside(verts, i0, i1, ax + t * dx, ay + t * dy))
+    return best
+
+
+@numba.njit(**_JIT)
+def polygon_clearance(ax, ay, bx, by, verts, i0, i1, convex=False):
     """Signed clearance of the segment ab from the polygon: distance, or minus the depth."""
     if segment_meets_polygon(ax, ay, bx, by, verts, i0, i1):
+        if convex:
+            return -convex_depth(ax, ay, bx, by, verts, i0, i1)
         return -polygon_depth(ax, ay, bx, by, verts, i0, i1)
     k = i1 - i0
     best = np.inf
@@ -670,7 +711,14 @@ def _pose_conditions(
                             break
                     meets = segment_meets_polygon(sx, sy, bx, by, verts, i0, i1)
                 else:
-                    value = polygon_clearance(sx, sy, bx, by, verts, i0, i1)
+                    # the distance is at least that of the bounding boxes: skip a pair that
+                    # cannot lower the clearance (an own body counts only where it is met)
+                    gx = max(obj_box[o, 0] - max(sx, bx), min(sx, bx) - obj_box[o, 2], 0.0)
+                    gy = max(obj_box[o, 1] - max(sy, by), min(sy, by) - obj_box[o, 3], 0.0)
+                    gap = math.sqrt(gx * gx + gy * gy)
+                    if gap > 0.0 and (own or gap >= clearance):
+                        continue
+                    value = polygon_clearance(sx, sy, bx, by, verts, i0, i1, obj_convex[o])
                     meets = value <= 0.0
             else:
                 lo = trim if own else 0.0
@@ -701,7 +749,7 @@ def _pose_conditions(
             meets = segment_meets_polygon(ax, ay, ex, ey, moved, 0, h)
             if meets:
                 hit = True
-                value = -polygon_depth(ax, ay, ex, ey, moved, 0, h) if want_clearance else 0.0
+                value = -convex_depth(ax, ay, ex, ey, moved, 0, h) if want_clearance else 0.0
                 clearance = min(clearance, value)
                 if not want_clearance:
                     culprit_cable, culprit_kind, culprit_index = s, REASON_OBJECT, n_obj
@@ -838,9 +886,20 @@ class Conditions:
     clearance: np.ndarray | None
     culprit: np.ndarray
 
+    def reasons(self, robot: Robot) -> tuple[str, ...]:
+        """`reason` at every pose (each distinct culprit formatted once)."""
+        if len(self.code) == 0:
+            return ()
+        keys, inverse = np.unique(self.culprit, axis=0, return_inverse=True)
+        texts = [self._text(robot, *(int(v) for v in key)) for key in keys]
+        return tuple(texts[i] for i in np.asarray(inverse).ravel())
+
     def reason(self, robot: Robot, i: int) -> str:
         """Which cable and what it hits (or its length), at pose ``i``; "" where nothing holds."""
-        s, what, index = (int(v) for v in self.culprit[i])
+        return self._text(robot, *(int(v) for v in self.culprit[i]))
+
+    @staticmethod
+    def _text(robot: Robot, s: int, what: int, index: int) -> str:
         if what == REASON_NONE or s < 0:
             return ""
         cable = robot.cables[s]

@@ -282,7 +282,7 @@ def figure_volume_slices(robot: Robot, vmap, heights=None):
         ax.set_xlabel("x (m)", fontsize=8)
         ax.tick_params(labelsize=7)
     axes[0][0].set_ylabel("y (m)", fontsize=8)
-    shown = legend_classes(vmap.models_slip)
+    shown = legend_classes(vmap.models_slip, vmap.models_conditions)
     fig.legend(
         handles=[Patch(color=STATUS_COLOURS[s], label=STATUS_TEXT[s]) for s in shown],
         loc="lower center",

@@ -11,7 +11,7 @@ from mcdpr.model.robot import Robot
 from mcdpr.sets.planar import Hyperplanes, WrenchSet
 from mcdpr.sets.tensions import TensionSpace
 from mcdpr.sim.mujoco import TILT_THRESHOLD_DEG
-from mcdpr.status import REPORT_ORDER, Status
+from mcdpr.status import CONDITION_CLASSES, REPORT_ORDER, Status
 
 STATUS_COLOURS = {
     Status.FEASIBLE: "#2ca02c",
@@ -39,10 +39,15 @@ def status_colormap():
     return ListedColormap([STATUS_COLOURS[s] for s in codes]), -0.5, len(codes) - 0.5
 
 
-def legend_classes(models_slip: bool) -> list[Status]:
+def legend_classes(models_slip: bool, models_conditions: bool = False) -> list[Status]:
     """The classes a map's legend lists, best first (`mcdpr.status.REPORT_ORDER`); ``slipping``
-    only for robots that model slip."""
-    return [s for s in REPORT_ORDER if s != Status.SLIPPING or models_slip]
+    only for robots that model slip, ``interference`` and ``out_of_reach`` only for robots with
+    geometric conditions."""
+    return [
+        s
+        for s in REPORT_ORDER
+        if (s != Status.SLIPPING or models_slip) and (s not in CONDITION_CLASSES or models_conditions)
+    ]
 
 
 def _axes(ax):
@@ -55,20 +60,21 @@ def _axes(ax):
 
 def plot_robot(robot: Robot, pose=None, *, ax=None, base_height: float = 0.12):
     """A side view: bases, masts, contacts, centres of gravity and, at ``pose``, the cables."""
-    from matplotlib.patches import Rectangle
+    from matplotlib.patches import Polygon, Rectangle
 
     ax = _axes(ax)
     artists = []
+    artists += plot_obstacles(robot, ax=ax)
     for base in robot.bases:
         left, right = base.left_contact, base.right_contact
         colour = "0.45" if base.fixed else "0.25"
-        artists.append(
-            ax.add_patch(
-                Rectangle(
-                    (left[0], left[1]), right[0] - left[0], base_height, facecolor="0.85", edgecolor=colour, zorder=2
-                )
+        if base.body is not None and base.body.kind == "polygon":
+            outline = Polygon(base.body.vertices, closed=True, facecolor="0.85", edgecolor=colour, zorder=2)
+        else:
+            outline = Rectangle(
+                (left[0], left[1]), right[0] - left[0], base_height, facecolor="0.85", edgecolor=colour, zorder=2
             )
-        )
+        artists.append(ax.add_patch(outline))
         artists += ax.plot(base.contacts[:, 0], base.contacts[:, 1], "o", color=colour, ms=5, zorder=3)
         for cable in base.cables:
             a = cable.exit_point
@@ -88,6 +94,34 @@ def plot_robot(robot: Robot, pose=None, *, ax=None, base_height: float = 0.12):
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
+    return artists
+
+
+def plot_obstacles(robot: Robot, *, ax=None):
+    """The robot's planar obstacles, hatched and named; returns the artists."""
+    from matplotlib.patches import Polygon
+
+    ax = _axes(ax)
+    artists = []
+    for obstacle in robot.obstacles:
+        if obstacle.kind != "polygon":
+            continue
+        v = obstacle.vertices
+        artists.append(
+            ax.add_patch(Polygon(v, closed=True, facecolor="#c8b08a", edgecolor="#5a4326", hatch="///", zorder=2))
+        )
+        artists.append(
+            ax.annotate(
+                obstacle.name,
+                (v[:, 0].mean(), v[:, 1].max()),
+                xytext=(0, 3),
+                textcoords="offset points",
+                ha="center",
+                fontsize=7,
+                color="#5a4326",
+                zorder=6,
+            )
+        )
     return artists
 
 
@@ -234,7 +268,7 @@ def plot_workspace(wmap, *, ax=None, robot: Robot | None = None, legend=True):
         ax.set_xlim(wmap.extent[0], wmap.extent[1])
         ax.set_ylim(min(wmap.extent[2], -0.05), wmap.extent[3])
     if legend:
-        shown = legend_classes(getattr(wmap, "models_slip", False))
+        shown = legend_classes(getattr(wmap, "models_slip", False), getattr(wmap, "models_conditions", False))
         handles = [Patch(color=STATUS_COLOURS[s], label=STATUS_TEXT[s]) for s in shown]
         artists.append(
             ax.legend(
