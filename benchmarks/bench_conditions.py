@@ -25,9 +25,7 @@ START, END = "<!-- conditions:start -->", "<!-- conditions:end -->"
 
 
 def without_conditions(robot):
-    bases = tuple(
-        replace(b, body=None, cables=tuple(replace(c, length=None) for c in b.cables)) for b in robot.bases
-    )
+    bases = tuple(replace(b, body=None, cables=tuple(replace(c, length=None) for c in b.cables)) for b in robot.bases)
     return replace(robot, obstacles=(), bases=bases)
 
 
