@@ -380,3 +380,68 @@ def test_existing_files_unchanged():
         pose[: robot.dim] = robot.exit_points.mean(axis=0) * 0.9 + 0.01
         ev = mcdpr.evaluate(robot, pose[None, :])
         assert ev.clearance is None and ev.reasons is None
+
+
+def test_condition_figures_draw_every_condition(tmp_path, monkeypatch):
+    pytest.importorskip("mujoco")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from mcdpr.viz import conditions as figures
+
+    monkeypatch.setattr(figures, "RESOLUTION", (44, 24))
+    paths = figures.make_condition_figures(tmp_path)
+    assert [p.name for p in paths] == [
+        "conditions_map.png",
+        "conditions_out_of_reach.png",
+        "conditions_obstacles.png",
+        "conditions_bodies.png",
+        "conditions_cables.png",
+        "conditions_clearance.png",
+        "conditions_dynamic_workspace.png",
+        "conditions_dynamic_path.png",
+    ]
+    assert all(p.stat().st_size > 10_000 for p in paths)
+    # the panels show the condition they are about
+    scene = mcdpr.load_robot(mcdpr.example_path("warehouse"))
+    for key, robot, text in (
+        ("reach", figures.only(scene, lengths=True), "longer than its limits"),
+        ("obstacle", figures.only(scene, obstacles=True), "meets shelf"),
+        ("body", figures.only(scene, bodies=True), "meets body of M1"),
+    ):
+        assert text in mcdpr.evaluate(robot, [figures.CONDITION_POSES[key]]).reasons[0]
+    bar = figures.planar_body_scene()
+    assert "meets the platform" in mcdpr.evaluate(bar, [figures.CONDITION_POSES["cables"]]).reasons[0]
+
+
+def test_rigid_bar_cables_cross_against_shapely():
+    """A planar bar (four collinear attachment points: no outline) turned at random: cables cross."""
+    from mcdpr.statics.platform import attachment_arms
+
+    bases = []
+    for j, (x0, x1, exits) in enumerate(((0.0, 0.25, (0.25,)), (1.75, 2.0, (1.75,)))):
+        bases.append(
+            {
+                "mass": 4.0,
+                "center_of_mass": [(x0 + x1) / 2, 0.25],
+                "contacts": [[x0, 0.0], [x1, 0.0]],
+                "cables": [
+                    {"exit_point": [exits[0], 1.0], "attachment": [0.15 * (2 * j - 1), 0.0], "tension": [0, 30]},
+                    {"exit_point": [exits[0], 0.3], "attachment": [0.05 * (2 * j - 1), 0.0], "tension": [0, 30]},
+                ],
+            }
+        )
+        bases[-1]["cables"][0]["length"] = [0.0, 5.0]  # switches the geometric checks on
+    bar = mcdpr.robot_from_dict({"end_effector": {"kind": "planar_body", "mass": 0.5}, "bases": bases})
+    rng = np.random.default_rng(4)
+    poses = np.column_stack([rng.uniform(0.4, 1.6, 300), rng.uniform(0.1, 1.1, 300), rng.uniform(-3, 3, 300)])
+    found = cond.compute_conditions(bar, poses)
+    quick = cond.compute_conditions(bar, poses, clearance=False)
+    p, arms = attachment_arms(bar, poses)
+    for i in range(len(poses)):
+        lines = [LineString([c.exit_point, p[i] + arms[i, s]]) for s, c in enumerate(bar.cables)]
+        crossing = any(lines[s].intersects(lines[k]) for s in range(4) for k in range(s + 1, 4))
+        assert (found.code[i] == Status.INTERFERENCE) == crossing == (quick.code[i] == Status.INTERFERENCE)
+        distance = min(lines[s].distance(lines[k]) for s in range(4) for k in range(s + 1, 4))
+        assert found.clearance[i] == pytest.approx(distance, abs=1e-12)
+    assert 30 < (found.code == Status.INTERFERENCE).sum() < 290

@@ -17,7 +17,7 @@ __version__ = "0.1.0"
 _PUBLIC = {
     "errors": ("McdprError", "PoseError", "RobotFileError"),
     "status": ("Status",),
-    "model.robot": ("Base", "Cable", "Robot"),
+    "model.robot": ("Base", "Cable", "Obstacle", "Robot", "inertial_wrenches"),
     "model.file": ("example_path", "load_robot", "robot_from_dict", "robot_json_schema", "robot_mapping_from_text"),
     "statics.planar": (
         "is_stable",
@@ -34,6 +34,7 @@ _PUBLIC = {
     "sets.planar": ("Hyperplanes", "compute_available_wrench_set", "hyperplanes", "tension_spaces"),
     "sets.general": ("compute_wrench_set_nd", "tension_spaces_nd"),
     "engine.general": ("feasibility_status",),
+    "engine.conditions": ("Conditions", "compute_conditions"),
     "analysis.evaluate": ("Evaluation", "evaluate", "evaluate_nd"),
     "analysis.workspace": (
         "VolumeMap",
@@ -43,7 +44,7 @@ _PUBLIC = {
         "compute_volume_map",
         "compute_workspace",
     ),
-    "analysis.trajectory": ("TrajectoryAnalysis", "analyse_trajectory"),
+    "analysis.trajectory": ("TrajectoryAnalysis", "analyse_trajectory", "path_accelerations"),
     "analysis.tension_distribution": ("TensionDistribution", "contact_forces", "distribute_tensions"),
     "sim.mujoco": ("PoseSimulation", "TrajectorySimulation", "build_mjcf", "simulate_poses", "simulate_trajectory"),
 }

@@ -235,6 +235,12 @@ def cmd_figures(args) -> int:
     if out.exists() and not out.is_dir():
         raise McdprError(f"{out}: exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
+    if args.conditions:
+        from mcdpr.viz.conditions import make_condition_figures
+
+        for path in make_condition_figures(out):
+            print(path)
+        return 0
     for path in make_paper_figures(out):
         print(path)
     return 0
@@ -625,6 +631,11 @@ def register(sub) -> None:
 
     p = sub.add_parser("figures", help="draw the paper's kinds of figures for the bundled robots")
     p.add_argument("--out", required=True, help="folder for the figures")
+    p.add_argument(
+        "--conditions",
+        action="store_true",
+        help="instead: the figures of docs/conditions.md (obstacles, bodies, lengths, dynamics; needs mcdpr[sim])",
+    )
     p.set_defaults(run=cmd_figures)
 
     p = sub.add_parser("trajectory", help="status, margins, tensions and contact forces along a path")

@@ -114,28 +114,42 @@ def _hull(points: np.ndarray) -> np.ndarray:
 
 
 def _planar_wedge(a: np.ndarray, polygon: np.ndarray, convex: bool) -> np.ndarray:
-    """The wedge that ``polygon`` subtends from ``a`` (mode 1) or mode 0 (always test exactly)."""
+    """The wedge of directions from ``a`` that meet ``polygon`` (mode 1), or mode 0 (no wedge:
+    always test exactly).
+
+    Every point of the polygon is in the convex hull of its vertices, so the directions from
+    ``a`` to it lie in the cone of the directions to the vertices; when that cone is narrower
+    than a half-turn its two extreme directions bound it. ``a`` may lie on the polygon (an own
+    body: vertices at ``a`` are left out); the chord between the extreme vertices, beyond which
+    the cable must cross the polygon, is used for a convex polygon that ``a`` is outside of.
+    """
     out = np.zeros(9)
+    w = polygon - a
+    w = w[np.linalg.norm(w, axis=1) > 1e-12]
+    if len(w) < 2:
+        return out
+    centre = (w / np.linalg.norm(w, axis=1)[:, None]).mean(axis=0)
+    if np.linalg.norm(centre) < 1e-9:
+        return out
+    base = math.atan2(centre[1], centre[0])
+    angles = np.angle(np.exp(1j * (np.arctan2(w[:, 1], w[:, 0]) - base)))
+    if angles.max() - angles.min() >= np.pi - 1e-9:
+        return out
+    t1, t2 = w[int(np.argmin(angles))], w[int(np.argmax(angles))]
+    out[0] = 1.0
+    out[1:3], out[3:5] = t1, t2
     hull = _hull(polygon)
     d = np.roll(hull, -1, axis=0) - hull
     n = np.column_stack([d[:, 1], -d[:, 0]]) / np.linalg.norm(d, axis=1)[:, None]
     outside = np.max(np.einsum("ij,ij->i", n, a[None, :] - hull))
-    if outside <= 1e-9:
-        return out  # a on or inside the hull: no wedge
-    w = hull - a
-    centre = w.mean(axis=0)
-    base = math.atan2(centre[1], centre[0])
-    angles = np.angle(np.exp(1j * (np.arctan2(w[:, 1], w[:, 0]) - base)))
-    t1, t2 = w[int(np.argmin(angles))], w[int(np.argmax(angles))]
-    chord = t2 - t1
-    normal = np.array([chord[1], -chord[0]])
-    if normal @ t1 < 0:
-        normal = -normal
-    out[0] = 1.0
-    out[1:3], out[3:5] = t1, t2
-    out[5:7] = normal
-    out[7] = normal @ (t1 + a)
-    out[8] = 1.0 if convex else 0.0
+    if convex and outside > 1e-9:
+        chord = t2 - t1
+        normal = np.array([chord[1], -chord[0]])
+        if normal @ t1 < 0:
+            normal = -normal
+        out[5:7] = normal
+        out[7] = normal @ (t1 + a)
+        out[8] = 1.0
     return out
 
 
@@ -176,9 +190,7 @@ def pack_conditions(robot: Robot) -> PackedConditions:
     wedge = np.zeros((q, n_obj, 9))
     if dim == 2:
         for s in range(q):
-            for o, (obstacle, j) in enumerate(objects):
-                if j == robot.cable_base[s]:
-                    continue  # own body: the trimmed cable, tested exactly
+            for o, (obstacle, _) in enumerate(objects):
                 wedge[s, o] = _planar_wedge(exits[s], np.asarray(obstacle.vertices), convex[o])
     outline = np.zeros((0, 2))
     if kind == 1:
