@@ -21,13 +21,20 @@ from mcdpr.status import (
     worst_of,
 )
 
-WORST_TO_BEST = ["infeasible", "tipping", "slipping", "feasible"]
+WORST_TO_BEST = ["out_of_reach", "interference", "infeasible", "tipping", "slipping", "feasible"]
 
 
 def test_codes_are_stable_identifiers():
     # Saved maps (.npz, JSON) store these codes: they must never change meaning.
-    assert {s.name: int(s) for s in Status} == {"INFEASIBLE": 0, "TIPPING": 1, "FEASIBLE": 2, "SLIPPING": 3}
-    assert STATUS_LABELS.tolist() == ["infeasible", "tipping", "feasible", "slipping"]
+    assert {s.name: int(s) for s in Status} == {
+        "INFEASIBLE": 0,
+        "TIPPING": 1,
+        "FEASIBLE": 2,
+        "SLIPPING": 3,
+        "OUT_OF_REACH": 4,
+        "INTERFERENCE": 5,
+    }
+    assert STATUS_LABELS.tolist() == ["infeasible", "tipping", "feasible", "slipping", "out_of_reach", "interference"]
 
 
 def test_one_severity_order_lists_every_class_once():
