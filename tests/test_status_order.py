@@ -50,7 +50,8 @@ def test_status_comparisons_follow_severity_not_codes():
     assert Status.TIPPING < Status.SLIPPING
     assert Status.INFEASIBLE < Status.TIPPING <= Status.TIPPING
     assert Status.FEASIBLE > Status.SLIPPING >= Status.SLIPPING
-    assert max(Status) is Status.FEASIBLE and min(Status) is Status.INFEASIBLE
+    assert max(Status) is Status.FEASIBLE and min(Status) is Status.OUT_OF_REACH
+    assert Status.OUT_OF_REACH < Status.INTERFERENCE < Status.INFEASIBLE  # codes 4, 5 and 0
     assert min(Status.SLIPPING, Status.FEASIBLE) is Status.SLIPPING
     # Plain codes compare as the class they name, from either side.
     assert Status.FEASIBLE > 3 and 3 < Status.FEASIBLE and not (Status.FEASIBLE < 3)
