@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
@@ -43,6 +43,10 @@ class Evaluation:
         not asked for.
     reasons : tuple of str, or None
         With ``clearance``: per pose, which cable is out of reach or what it meets ("" if none).
+    routes : dict of str to int
+        How many poses each route computed: ``"planar"`` (the planar kernel,
+        `mcdpr.engine.planar`), ``"compiled"`` and ``"compiled_face_ranks"`` (the n-D kernel,
+        `mcdpr.engine.general.margins_nd`), ``"hsm"`` or ``"hull"`` (one polytope per pose).
     """
 
     poses: np.ndarray
@@ -54,6 +58,7 @@ class Evaluation:
     reasons: tuple[str, ...] | None = None
     models_conditions: bool = False
     """Whether the robot has geometric conditions (then their classes are counted)."""
+    routes: dict[str, int] = field(default_factory=dict)
 
     @property
     def status_labels(self) -> np.ndarray:
@@ -132,14 +137,16 @@ def evaluate(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", cle
     if method != "minkowski":
         P, _ = as_poses(robot, poses)
         margin, cable_margin = _margins_per_pose(robot, P, method)
-        return _with_conditions(robot, Evaluation(P, margin, cable_margin, classify(margin, cable_margin)), clearance)
+        ev = Evaluation(P, margin, cable_margin, classify(margin, cable_margin), routes={method: len(P)})
+        return _with_conditions(robot, ev, clearance)
     P = np.asarray(poses, dtype=float)
     if P.ndim != 2 or P.shape[1] != robot.dim or not np.isfinite(P).all():
         P, _ = as_poses(robot, P)  # one pose, or raises the error for a wrong shape or value
     margin, cable_margin, defined = engine.margins(robot, P)
     if not defined.all():
         raise exit_point_error(robot, P, int(np.argmin(defined)))
-    return _with_conditions(robot, Evaluation(P, margin, cable_margin, classify(margin, cable_margin)), clearance)
+    ev = Evaluation(P, margin, cable_margin, classify(margin, cable_margin), routes={"planar": len(P)})
+    return _with_conditions(robot, ev, clearance)
 
 
 def evaluate_nd(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", clearance: bool = True) -> Evaluation:
@@ -151,7 +158,8 @@ def evaluate_nd(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", 
         See `mcdpr.statics.planar.platform` for the pose conventions.
     method : {"minkowski", "hsm", "hull"}
         ``"minkowski"`` (the default of `mcdpr.evaluate`): the compiled batch route
-        `mcdpr.engine.planar.general.margins_nd` (exact; poses it does not cover go to hyperplane shifting).
+        `mcdpr.engine.general.margins_nd` (exact; poses it does not cover go to hyperplane shifting;
+        ``routes`` counts them).
         ``"hsm"``, ``"hull"``: hyperplane shifting or convex hull, one polytope per pose. All three
         give the same numbers.
 
@@ -164,9 +172,11 @@ def evaluate_nd(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", 
     if method == "minkowski":
         from mcdpr.engine.general import margins_nd
 
-        margin, cable_margin, tipping_margin = margins_nd(robot, P)
+        result = margins_nd(robot, P)
+        margin, cable_margin, tipping_margin = result.margin, result.cable_margin, result.tipping_margin
         status = classify_nd(margin, cable_margin, tipping_margin)
-        return _with_conditions(robot, Evaluation(P, margin, cable_margin, status, tipping_margin), clearance)
+        ev = Evaluation(P, margin, cable_margin, status, tipping_margin, routes=result.routes)
+        return _with_conditions(robot, ev, clearance)
     R = robot.required_wrench_set
     margin = np.empty(len(P))
     cable_margin = np.empty(len(P))
@@ -178,4 +188,5 @@ def evaluate_nd(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", 
             a_tip = compute_wrench_set_nd(robot, p, tipping=True, friction=False, method=method)
             tipping_margin[i] = capacity_margin(a_tip, R)
     status = classify_nd(margin, cable_margin, tipping_margin)
-    return _with_conditions(robot, Evaluation(P, margin, cable_margin, status, tipping_margin), clearance)
+    ev = Evaluation(P, margin, cable_margin, status, tipping_margin, routes={method: len(P)})
+    return _with_conditions(robot, ev, clearance)

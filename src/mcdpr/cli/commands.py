@@ -151,7 +151,9 @@ def cmd_evaluate(args) -> int:
         lines.append(line)
     write_text(args.output, "\n".join(lines) + "\n")
     counts = ev.counts()
+    routes = ", ".join(f"{name} {n}" for name, n in ev.routes.items() if n)
     print(f"{len(poses)} poses: " + ", ".join(f"{v} {k}" for k, v in counts.items()) + f" -> {args.output}")
+    print(f"  routes: {routes}")
     return 0
 
 

@@ -574,19 +574,40 @@ def _status_by_lp(robot: Robot, poses: np.ndarray) -> np.ndarray:
     return out
 
 
-# --- exact capacity margins when the null space of W is two-dimensional ------------------------
+# --- exact capacity margins of many poses (numba) ----------------------------------------------
 #
-# With k = q − n = 2 every facet of A = W(T) has a normal e with y = Wᵀ e in the cone of at most
-# three rows g_a, g_b, g_c of T = {t : G t ≤ h} (the rows active on the face T_e of T whose image
-# is the facet; an extreme ray of cone(rows) ∩ ker(W)^⊥, a subspace of codimension 2, lies in a
-# face of the cone spanned by at most three rows). So the candidates are the triples of rows: the
-# coefficients α solve Nᵀ (α_a g_a + α_b g_b + α_c g_c) = 0 (N: null basis of W), one direction
-# (the cross product of the two rows of Nᵀ [g_a g_b g_c]), kept when α ≥ 0 up to sign; then
-# e = (W Wᵀ)⁻¹ W y. Each candidate is shifted to its support value (a sum over the bases of the
-# maxima over each tension space's vertices) and kept when its face has dimension n − 1, exactly
-# as in hyperplane shifting. C(m, 3) candidates for m rows, a few thousand: fast enough to run per
-# pose. Other null-space dimensions (or a rank-deficient W) return NaN, and `margins_nd` falls
-# back to `mcdpr.sets.general`.
+# T = T_1 × … × T_p is the tension space, ``T_j = [t_min, t_max]^{q_j} ∩ {C_j W_j t_j ≤ d_j}``
+# with the rows of `mcdpr.statics.constraints.base_constraints`, and A = W(T) (design notes,
+# sections 3 and 11). Let N (q × k, k = q − n) be an orthonormal basis of ker W. A unit normal e of
+# a facet of A has y = Wᵀ e in the normal cone of the face T(y) of T that W maps onto the facet;
+# that cone meets the codimension-k subspace range(Wᵀ) = ker(Nᵀ) in one ray, which lies in the cone
+# of k + 1 rows g_S of T that are active together on T(y). So every facet normal comes from a set S
+# of k + 1 rows: α = the generalised cross product of the k × (k + 1) matrix Nᵀ g_Sᵀ (it solves
+# Nᵀ Σ α_i g_i = 0), y = Σ α_i g_i with α ≥ 0 up to sign, e ∝ (W Wᵀ)⁻¹ W y, and, because the rows
+# of S are active together, the support value is h(y) = Σ α_i h_i: no vertex of T is projected.
+#
+# Pruning: a row that is redundant on the box (its maximum over the box is below its offset) is
+# dropped before anything else; a base whose rows are all redundant is a box, handled in closed
+# form (a fixed robot: A_1 is the zonotope of design notes section 11, the sets S are k + 1 bounds
+# of distinct cables). Rows that cannot be active together (the two bounds of one cable; two rows
+# of a clipped base that no vertex has both active) prune the enumeration of S at every prefix.
+# The vertices of a clipped base's T_j (a few cables) are found by active sets once per pose.
+#
+# Facet test. When every T_j is simple (each vertex has exactly q_j active rows), a co-active S
+# whose α has rank k gives a face of dimension n − 1 (dim W(F_S) = dim F_S − dim(F_S ∩ ker W)
+# = (q − |S'|) − (k + 1 − |S'|), S' the support of α): every such candidate is a facet, and the
+# kernel takes them all (route "compiled"). Otherwise (a degenerate vertex) the face of each
+# candidate is computed from the maximising vertices of every base and kept when its image has
+# rank n − 1, as in hyperplane shifting (route "compiled_face_ranks"). A pose the kernel does not
+# cover (rank-deficient W, k > MAX_NULL_DIM, a lower-dimensional A, t_min = t_max) returns NaN and
+# goes to hyperplane shifting per pose (route "hsm").
+
+MAX_NULL_DIM = 4
+"""Largest null-space dimension ``q − n`` of W that the compiled margin kernel enumerates."""
+
+_ROUTE_FAST, _ROUTE_FACE_RANKS, _ROUTE_NOT_COVERED = 0, 1, 2
+ROUTES = ("compiled", "compiled_face_ranks", "hsm")
+"""Names of the routes of `margins_nd`, in the order of its ``route`` codes."""
 
 
 @numba.njit(cache=True)
@@ -598,12 +619,13 @@ def _rank(vectors, count, tol, basis, w):
     for i in range(count):
         for c in range(n):
             w[c] = vectors[i, c]
-        for b in range(rank):
-            dot = 0.0
-            for c in range(n):
-                dot += w[c] * basis[b, c]
-            for c in range(n):
-                w[c] -= dot * basis[b, c]
+        for _ in range(2):  # twice is enough (Kahan)
+            for b in range(rank):
+                dot = 0.0
+                for c in range(n):
+                    dot += w[c] * basis[b, c]
+                for c in range(n):
+                    w[c] -= dot * basis[b, c]
         norm = 0.0
         for c in range(n):
             norm += w[c] * w[c]
@@ -652,302 +674,821 @@ def _solve_small(M, rhs, x, k):
 
 
 @numba.njit(cache=True)
-def _base_vertices(G, h, rows, cols, tol):
-    """Vertices (in the base's tension coordinates) of {t_j : G[rows][:, cols] t_j ≤ h[rows]}."""
-    m = rows.shape[0]
-    k = cols.shape[0]
-    out = np.empty((0, k))
-    if m < k:
-        return out
-    capacity = 64
-    found = np.empty((capacity, k))
-    nfound = 0
-    idx = np.arange(k)
-    M = np.empty((k, k))
-    rhs = np.empty(k)
-    x = np.empty(k)
-    while True:
-        for r in range(k):
+def _det(M, k):
+    """Determinant of the k × k matrix M (overwritten) by elimination with partial pivoting."""
+    if k == 0:
+        return 1.0
+    if k == 1:
+        return M[0, 0]
+    if k == 2:
+        return M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
+    det = 1.0
+    for col in range(k):
+        piv = col
+        for r in range(col + 1, k):
+            if abs(M[r, col]) > abs(M[piv, col]):
+                piv = r
+        if M[piv, col] == 0.0:
+            return 0.0
+        if piv != col:
             for c in range(k):
-                M[r, c] = G[rows[idx[r]], cols[c]]
-            rhs[r] = h[rows[idx[r]]]
-        if _solve_small(M, rhs, x, k):
-            ok = True
-            for i in range(m):
-                acc = 0.0
-                scale = 0.0
-                for c in range(k):
-                    acc += G[rows[i], cols[c]] * x[c]
-                    scale = max(scale, abs(G[rows[i], cols[c]]))
-                if acc > h[rows[i]] + tol * max(scale, 1e-300):
+                M[col, c], M[piv, c] = M[piv, c], M[col, c]
+            det = -det
+        det *= M[col, col]
+        for r in range(col + 1, k):
+            f = M[r, col] / M[col, col]
+            for c in range(col, k):
+                M[r, c] -= f * M[col, c]
+    return det
+
+
+@numba.njit(cache=True)
+def _popcount(x):
+    c = 0
+    while x:
+        x &= x - 1
+        c += 1
+    return c
+
+
+@numba.njit(cache=True)
+def _base_vertices(A, b, q_j, m_j, cable, tol, out, masks):
+    """Vertices of {x ∈ R^{q_j} : A[:m_j] x ≤ b[:m_j]} (rows of unit norm) into ``out``, with the
+    bit mask of the rows active at each (``cable[l]``: the cable of a bound row, -1 for a cut
+    row; the two bounds of one cable are never active together). Returns the count."""
+    count = 0
+    idx = np.empty(q_j, dtype=np.int64)
+    M = np.empty((q_j, q_j))
+    rhs = np.empty(q_j)
+    x = np.empty(q_j)
+    d = 0
+    idx[0] = -1
+    while d >= 0:
+        idx[d] += 1
+        if idx[d] > m_j - (q_j - d):
+            d -= 1
+            continue
+        ok = True
+        cd = cable[idx[d]]
+        if cd >= 0:
+            for e in range(d):
+                if cable[idx[e]] == cd:
                     ok = False
                     break
-            if ok:
-                new = True
-                for v in range(nfound):
-                    diff = 0.0
-                    for c in range(k):
-                        diff = max(diff, abs(found[v, c] - x[c]))
-                    if diff <= tol:
-                        new = False
-                        break
-                if new:
-                    if nfound == capacity:
-                        grown = np.empty((2 * capacity, k))
-                        grown[:capacity] = found
-                        found = grown
-                        capacity *= 2
-                    found[nfound] = x
-                    nfound += 1
-        i = k - 1
-        while i >= 0 and idx[i] == m - k + i:
+        if not ok:
+            continue
+        if d < q_j - 1:
+            d += 1
+            idx[d] = idx[d - 1]
+            continue
+        for r in range(q_j):
+            for c in range(q_j):
+                M[r, c] = A[idx[r], c]
+            rhs[r] = b[idx[r]]
+        if not _solve_small(M, rhs, x, q_j):
+            continue
+        mask = 0
+        inside = True
+        for i in range(m_j):
+            acc = -b[i]
+            for c in range(q_j):
+                acc += A[i, c] * x[c]
+            if acc > tol:
+                inside = False
+                break
+            if acc >= -10.0 * tol:
+                mask |= 1 << i
+        if inside:
+            for c in range(q_j):
+                out[count, c] = x[c]
+            masks[count] = mask
+            count += 1
+    return count
+
+
+@numba.njit(cache=True)
+def _pseudo_inverse_and_null_space(Ws, Z, Nt):
+    """``Z = (Ws Wsᵀ)⁻¹ Ws`` (n × q) and an orthonormal basis ``Nt`` (k × q) of ker Ws, by a
+    Cholesky factorisation of ``Ws Wsᵀ`` and Gram-Schmidt on the projector ``I − Wsᵀ Z`` onto the
+    kernel; False when Ws has rank below n (a pivot under 1e-18 of the largest diagonal entry)."""
+    n, q = Ws.shape
+    k = q - n
+    L = np.zeros((n, n))
+    big = 0.0
+    for i in range(n):
+        for j in range(i + 1):
+            acc = 0.0
+            for s_ in range(q):
+                acc += Ws[i, s_] * Ws[j, s_]
+            L[i, j] = acc
+        big = max(big, L[i, i])
+    for j in range(n):
+        acc = L[j, j]
+        for c in range(j):
+            acc -= L[j, c] * L[j, c]
+        if not acc > 1e-18 * big:
+            return False
+        L[j, j] = np.sqrt(acc)
+        for i in range(j + 1, n):
+            v = L[i, j]
+            for c in range(j):
+                v -= L[i, c] * L[j, c]
+            L[i, j] = v / L[j, j]
+    x = np.empty(n)
+    for s_ in range(q):
+        for i in range(n):  # L x = Ws[:, s]
+            v = Ws[i, s_]
+            for c in range(i):
+                v -= L[i, c] * x[c]
+            x[i] = v / L[i, i]
+        for i in range(n - 1, -1, -1):  # Lᵀ z = x
+            v = x[i]
+            for c in range(i + 1, n):
+                v -= L[c, i] * Z[c, s_]
+            Z[i, s_] = v / L[i, i]
+    if k == 0:
+        return True
+    Pk = np.empty((q, q))
+    for a in range(q):
+        for b in range(q):
+            acc = 1.0 if a == b else 0.0
+            for i in range(n):
+                acc -= Ws[i, a] * Z[i, b]
+            Pk[a, b] = acc
+    for r in range(k):
+        # the remaining column of largest norm, orthogonalised twice against the basis so far
+        pick = -1
+        pnorm = 0.0
+        for b in range(q):
+            acc = 0.0
+            for a in range(q):
+                acc += Pk[a, b] * Pk[a, b]
+            if acc > pnorm:
+                pnorm = acc
+                pick = b
+        if pick < 0 or pnorm <= 1e-24:
+            return False
+        pnorm = np.sqrt(pnorm)
+        for a in range(q):
+            Nt[r, a] = Pk[a, pick] / pnorm
+        for _ in range(2):
+            for r2 in range(r):
+                dot = 0.0
+                for a in range(q):
+                    dot += Nt[r, a] * Nt[r2, a]
+                for a in range(q):
+                    Nt[r, a] -= dot * Nt[r2, a]
+            norm = 0.0
+            for a in range(q):
+                norm += Nt[r, a] * Nt[r, a]
+            norm = np.sqrt(norm)
+            for a in range(q):
+                Nt[r, a] /= norm
+        for b in range(q):  # remove the new direction from every column
+            dot = 0.0
+            for a in range(q):
+                dot += Nt[r, a] * Pk[a, b]
+            for a in range(q):
+                Pk[a, b] -= dot * Nt[r, a]
+    return True
+
+
+@numba.njit(cache=True)
+def _box_margin(Ws, Z, Nt, tp, t_min, t_max):
+    """Capacity margin on the zonotope A_1 = W([t_min, t_max]) (design notes, section 11): every
+    set S of k + 1 cables whose generalised cross product β (of the rows of N) is non-zero gives
+    the two facets ``±e``, ``e ∝ Σ_{s∈S} β_s Z_s`` (orthogonal to the other n − 1 generators),
+    with support values ``Σ_s max(±β_s t_min,s, ±β_s t_max,s)``. Returns (margin, facets found)."""
+    n, q = Ws.shape
+    k = Nt.shape[0]
+    kk = k + 1
+    mR = tp.shape[0]
+    idx = np.empty(kk, dtype=np.int64)
+    beta = np.empty(kk)
+    Msub = np.empty((max(k, 1), max(k, 1)))
+    e = np.empty(n)
+    best = np.inf
+    nfacets = 0
+    for i in range(kk):
+        idx[i] = i
+    while True:
+        if k == 2:
+            i0, i1, i2 = idx[0], idx[1], idx[2]
+            beta[0] = Nt[0, i1] * Nt[1, i2] - Nt[0, i2] * Nt[1, i1]
+            beta[1] = Nt[0, i2] * Nt[1, i0] - Nt[0, i0] * Nt[1, i2]
+            beta[2] = Nt[0, i0] * Nt[1, i1] - Nt[0, i1] * Nt[1, i0]
+        else:
+            for i in range(kk):
+                for r in range(k):
+                    c2 = 0
+                    for c in range(kk):
+                        if c != i:
+                            Msub[r, c2] = Nt[r, idx[c]]
+                            c2 += 1
+                val = _det(Msub, k)
+                beta[i] = -val if i % 2 else val
+        bmax = 0.0
+        for i in range(kk):
+            bmax = max(bmax, abs(beta[i]))
+        if bmax > 1e-10:
+            hp = 0.0
+            hm = 0.0
+            for a in range(n):
+                e[a] = 0.0
+            for i in range(kk):
+                b = beta[i] if abs(beta[i]) > 1e-9 * bmax else 0.0
+                s_ = idx[i]
+                hp += max(b * t_min[s_], b * t_max[s_])
+                hm += max(-b * t_min[s_], -b * t_max[s_])
+                for a in range(n):
+                    e[a] += b * Z[a, s_]
+                beta[i] = b
+            norm = 0.0
+            for a in range(n):
+                norm += e[a] * e[a]
+            norm = np.sqrt(norm)
+            if norm > 1e-300:
+                nfacets += 2
+                for r in range(mR):
+                    yt = 0.0
+                    for i in range(kk):
+                        yt += beta[i] * tp[r, idx[i]]
+                    best = min(best, (hp - yt) / norm, (hm + yt) / norm)
+        i = kk - 1
+        while i >= 0 and idx[i] == q - kk + i:
             i -= 1
         if i < 0:
             break
         idx[i] += 1
-        for j in range(i + 1, k):
+        for j in range(i + 1, kk):
             idx[j] = idx[j - 1] + 1
-    return found[:nfound].copy()
+    return best, nfacets
 
 
 @numba.njit(cache=True)
-def _margin_k2(Ws, G, h, row_owner, cable_base, num_bases, required_scaled, tol):
-    """Capacity margin of R on A = Ws(T) for a null space of dimension 2; NaN if not applicable."""
+def _mode_margin(
+    Ws, W, C, d, use, row_base, t_min, t_max, cable_base, num_bases, q_of, cols_of, Z, Nt, tp, tol, ranks_forced
+):
+    """Capacity margin on A = W(T) with the base rows ``C[use] w_j ≤ d[use]`` at one pose (the
+    SVD-derived ``Z``, ``Nt`` (k × q, rows of ker W) and ``tp`` (pseudo-inverse solutions of the
+    required wrenches) are shared by the sets of a pose); returns (margin, route code, whether
+    some base row is not redundant)."""
     n, q = Ws.shape
-    m = G.shape[0]
-    U, s, Vt = np.linalg.svd(Ws)
-    if s[n - 1] <= 1e-10 * s[0] or q - n != 2:
-        return np.nan
-    N = np.ascontiguousarray(Vt[n:, :].T)  # (q, 2)
-    # Tension-space vertices of each base (in global cable order, zero elsewhere).
-    verts = []
+    K = C.shape[0]
+    k = Nt.shape[0]
+    mR = tp.shape[0]
+    qmax = cols_of.shape[1]
+    maxm = 2 * q + K
+    Gg = np.zeros((maxm, q))
+    gh = np.zeros(maxm)
+    gbase = np.zeros(maxm, dtype=np.int64)
+    glocal = np.zeros(maxm, dtype=np.int64)
+    gcable = np.full(maxm, -1, dtype=np.int64)
+    is_box = np.ones(num_bases, dtype=np.bool_)
+    clipped = False
+    simple = True
+    m = 0
+    # First pass: each base's rows in its own tension coordinates (bounds, then the cut rows that
+    # are not redundant on the box, normalised to unit length).
+    Ab = np.zeros((num_bases, 2 * qmax + K, qmax))
+    bb = np.zeros((num_bases, 2 * qmax + K))
+    cab = np.full((num_bases, 2 * qmax + K), -1, dtype=np.int64)
+    rows_of = np.zeros(num_bases, dtype=np.int64)
+    vcap = 0
+    for j in range(num_bases):
+        qj = q_of[j]
+        cols = cols_of[j]
+        A = Ab[j]
+        b = bb[j]
+        for i in range(qj):
+            A[i, i] = 1.0
+            b[i] = t_max[cols[i]]
+            cab[j, i] = i
+            A[qj + i, i] = -1.0
+            b[qj + i] = -t_min[cols[i]]
+            cab[j, qj + i] = i
+        mj = 2 * qj
+        for r in range(K):
+            if not use[r] or row_base[r] != j:
+                continue
+            norm = 0.0
+            for i in range(qj):
+                acc = 0.0
+                for c in range(n):
+                    acc += C[r, c] * W[c, cols[i]]
+                A[mj, i] = acc
+                norm += acc * acc
+            norm = np.sqrt(norm)
+            if norm <= 1e-12 * max(abs(d[r]), 1.0):
+                if d[r] < -tol:
+                    return -np.inf, _ROUTE_FAST, True  # a row no tension satisfies: T_j is empty
+                for i in range(qj):
+                    A[mj, i] = 0.0
+                continue
+            hi = 0.0
+            lo = 0.0
+            for i in range(qj):
+                A[mj, i] /= norm
+                a = A[mj, i]
+                hi += max(a * t_min[cols[i]], a * t_max[cols[i]])
+                lo += min(a * t_min[cols[i]], a * t_max[cols[i]])
+            b[mj] = d[r] / norm
+            if lo > b[mj] + tol:
+                return -np.inf, _ROUTE_FAST, True  # the base tips (or slips) whatever the tensions
+            if hi <= b[mj] + tol:
+                for i in range(qj):
+                    A[mj, i] = 0.0
+                continue  # redundant on the box
+            mj += 1
+        rows_of[j] = mj
+        if mj > 2 * qj:
+            if mj > 62:
+                return np.nan, _ROUTE_NOT_COVERED, True
+            is_box[j] = False
+            clipped = True
+            c = 1
+            for i in range(qj):  # C(mj, qj) bounds the number of active sets
+                c = c * (mj - i) // (i + 1)
+            vcap += c
+    # Second pass: the vertices of the clipped bases, and the list of rows that bound T.
+    verts = np.zeros((vcap, q))
+    vmask = np.zeros(vcap, dtype=np.int64)
     vstart = np.zeros(num_bases + 1, dtype=np.int64)
-    total = 0
+    nv = 0
     for j in range(num_bases):
-        cols = np.flatnonzero(cable_base == j)
-        rows = np.flatnonzero(row_owner == j)
-        V = _base_vertices(G, h, rows, cols, tol)
-        if V.shape[0] == 0:
-            return -np.inf
-        full = np.zeros((V.shape[0], q))
-        for v in range(V.shape[0]):
-            for c in range(cols.shape[0]):
-                full[v, cols[c]] = V[v, c]
-        verts.append(full)
-        total += V.shape[0]
-        vstart[j + 1] = total
-    allv = np.empty((total, q))
-    for j in range(num_bases):
-        allv[vstart[j] : vstart[j + 1]] = verts[j]
-    vert_base = np.empty(total, dtype=np.int64)
-    for j in range(num_bases):
-        vert_base[vstart[j] : vstart[j + 1]] = j
-    P = N.T @ G.T  # (2, m)
-    WWt = Ws @ Ws.T
-    Q = np.linalg.solve(WWt, Ws)  # (n, q): e = Q y
-    images = allv @ Ws.T  # (total, n)
-    best = np.inf
-    stored = np.empty((m * m, n))
-    nstored = 0
-    values = np.empty(total)
-    diffs = np.empty((total, n))
-    basis = np.empty((n, n))
-    work = np.empty(n)
+        qj = q_of[j]
+        mj = rows_of[j]
+        cols = cols_of[j]
+        A = Ab[j]
+        b = bb[j]
+        vstart[j] = nv
+        if is_box[j]:
+            for l_ in range(2 * qj):
+                for i in range(qj):
+                    Gg[m, cols[i]] = A[l_, i]
+                gh[m] = b[l_]
+                gbase[m] = j
+                glocal[m] = l_
+                gcable[m] = cols[cab[j, l_]]
+                m += 1
+            vstart[j + 1] = nv
+            continue
+        local = np.empty((vcap, qj))
+        lmask = np.empty(vcap, dtype=np.int64)
+        cnt = _base_vertices(A[:, :qj], b, qj, mj, cab[j], tol, local, lmask)
+        if cnt == 0:
+            return -np.inf, _ROUTE_FAST, True
+        alive = 0
+        for v in range(cnt):
+            for i in range(qj):
+                verts[nv + v, cols[i]] = local[v, i]
+            vmask[nv + v] = lmask[v]
+            alive |= lmask[v]
+            if _popcount(lmask[v]) != qj:
+                simple = False
+        nv += cnt
+        vstart[j + 1] = nv
+        for l_ in range(mj):
+            if (alive >> l_) & 1:
+                for i in range(qj):
+                    Gg[m, cols[i]] = A[l_, i]
+                gh[m] = b[l_]
+                gbase[m] = j
+                glocal[m] = l_
+                gcable[m] = cols[cab[j, l_]] if cab[j, l_] >= 0 else -1
+                m += 1
+    ranks = ranks_forced or not simple
+    # Per row: P = N g (k), Z g (n), and g · t_p for each required wrench.
+    P = np.zeros((max(k, 1), m))
+    Zg = np.zeros((m, n))
+    tg = np.zeros((m, mR))
+    for i in range(m):
+        for a in range(k):
+            acc = 0.0
+            for s_ in range(q):
+                acc += Nt[a, s_] * Gg[i, s_]
+            P[a, i] = acc
+        for a in range(n):
+            acc = 0.0
+            for s_ in range(q):
+                acc += Z[a, s_] * Gg[i, s_]
+            Zg[i, a] = acc
+        for r in range(mR):
+            acc = 0.0
+            for s_ in range(q):
+                acc += tp[r, s_] * Gg[i, s_]
+            tg[i, r] = acc
+    # Rows that can be active together (pairs).
+    coact = np.ones((m, m), dtype=np.bool_)
+    for a in range(m):
+        for b_ in range(a + 1, m):
+            if gbase[a] != gbase[b_]:
+                continue
+            j = gbase[a]
+            if is_box[j]:
+                ok = gcable[a] != gcable[b_]
+            else:
+                ok = False
+                bits = (1 << glocal[a]) | (1 << glocal[b_])
+                for v in range(vstart[j], vstart[j + 1]):
+                    if vmask[v] & bits == bits:
+                        ok = True
+                        break
+            coact[a, b_] = ok
+            coact[b_, a] = ok
+    kk = k + 1
+    idx = np.empty(kk, dtype=np.int64)
+    Msub = np.empty((max(k, 1), max(k, 1)))
+    alpha = np.empty(kk)
     y = np.empty(q)
     e = np.empty(n)
-    for a in range(m):
-        for b in range(a + 1, m):
-            for c in range(b + 1, m):
-                # α = cross product of the two rows of Nᵀ [g_a g_b g_c].
-                al0 = P[0, b] * P[1, c] - P[0, c] * P[1, b]
-                al1 = P[0, c] * P[1, a] - P[0, a] * P[1, c]
-                al2 = P[0, a] * P[1, b] - P[0, b] * P[1, a]
-                size = max(abs(al0), abs(al1), abs(al2))
-                if size <= 1e-12:
+    dirs = np.empty((q + nv + 1, n))
+    basis = np.empty((n, n))
+    work = np.empty(n)
+    best = np.inf
+    nfacets = 0
+    depth = 0
+    idx[0] = -1
+    while depth >= 0:
+        idx[depth] += 1
+        if idx[depth] > m - (kk - depth):
+            depth -= 1
+            continue
+        new = idx[depth]
+        ok = True
+        for t_ in range(depth):
+            if not coact[idx[t_], new]:
+                ok = False
+                break
+        if not ok:
+            continue
+        if depth < kk - 1:
+            depth += 1
+            idx[depth] = idx[depth - 1]
+            continue
+        # α: the generalised cross product of the columns P[:, idx] (it spans their null space).
+        if k == 2:
+            i0, i1, i2 = idx[0], idx[1], idx[2]
+            alpha[0] = P[0, i1] * P[1, i2] - P[0, i2] * P[1, i1]
+            alpha[1] = P[0, i2] * P[1, i0] - P[0, i0] * P[1, i2]
+            alpha[2] = P[0, i0] * P[1, i1] - P[0, i1] * P[1, i0]
+        else:
+            for i in range(kk):
+                for r in range(k):
+                    c2 = 0
+                    for c in range(kk):
+                        if c != i:
+                            Msub[r, c2] = P[r, idx[c]]
+                            c2 += 1
+                val = _det(Msub, k)
+                alpha[i] = -val if i % 2 else val
+        amax = 0.0
+        for i in range(kk):
+            amax = max(amax, abs(alpha[i]))
+        if amax <= 1e-10:
+            continue
+        pos = False
+        neg = False
+        for i in range(kk):
+            if abs(alpha[i]) <= 1e-9 * amax:
+                alpha[i] = 0.0
+            elif alpha[i] > 0:
+                pos = True
+            else:
+                neg = True
+        if pos and neg:
+            continue
+        if neg:
+            for i in range(kk):
+                alpha[i] = -alpha[i]
+        # The rows of α's support must be active together: check parts of three or more rows in
+        # one clipped base (pairs were checked above).
+        ok = True
+        if clipped and kk >= 3:
+            for i in range(kk):
+                if alpha[i] == 0.0 or is_box[gbase[idx[i]]]:
                     continue
-                if min(al0, al1, al2) < -1e-12 * size:
-                    if max(al0, al1, al2) > 1e-12 * size:
-                        continue
-                    al0, al1, al2 = -al0, -al1, -al2
-                for s_ in range(q):
-                    y[s_] = al0 * G[a, s_] + al1 * G[b, s_] + al2 * G[c, s_]
-                norm = 0.0
-                for i in range(n):
-                    acc = 0.0
-                    for s_ in range(q):
-                        acc += Q[i, s_] * y[s_]
-                    e[i] = acc
-                    norm += acc * acc
-                norm = np.sqrt(norm)
-                if norm <= 1e-300:
-                    continue
-                for i in range(n):
-                    e[i] /= norm
-                duplicate = False
-                for f in range(nstored):
-                    dot = 0.0
-                    for i in range(n):
-                        dot += stored[f, i] * e[i]
-                    if dot > 1.0 - 1e-9:
-                        duplicate = True
-                        break
-                if duplicate:
-                    continue
-                # Support value and face: per base, the vertices that maximise e · W_j v.
-                d = 0.0
+                j = gbase[idx[i]]
+                bits = 0
                 count = 0
-                for j in range(num_bases):
-                    top = -np.inf
+                for i2 in range(kk):
+                    if alpha[i2] != 0.0 and gbase[idx[i2]] == j:
+                        bits |= 1 << glocal[idx[i2]]
+                        count += 1
+                if count >= 3:
+                    found = False
                     for v in range(vstart[j], vstart[j + 1]):
-                        val = 0.0
-                        for i in range(n):
-                            val += e[i] * images[v, i]
-                        values[v] = val
-                        top = max(top, val)
-                    d += top
-                    first = -1
-                    for v in range(vstart[j], vstart[j + 1]):
-                        if values[v] >= top - tol:
-                            if first < 0:
-                                first = v
-                            else:
-                                for i in range(n):
-                                    diffs[count, i] = images[v, i] - images[first, i]
-                                count += 1
-                if count < n - 1 or _rank(diffs, count, 10 * tol, basis, work) != n - 1:
+                        if vmask[v] & bits == bits:
+                            found = True
+                            break
+                    if not found:
+                        ok = False
+                        break
+        if not ok:
+            continue
+        hval = 0.0
+        for a in range(n):
+            e[a] = 0.0
+        for i in range(kk):
+            if alpha[i] != 0.0:
+                hval += alpha[i] * gh[idx[i]]
+                for a in range(n):
+                    e[a] += alpha[i] * Zg[idx[i], a]
+        norm = 0.0
+        for a in range(n):
+            norm += e[a] * e[a]
+        norm = np.sqrt(norm)
+        if norm <= 1e-300:
+            continue
+        if ranks:
+            # The face of A in direction e: the images of each base's maximising face.
+            for s_ in range(q):
+                y[s_] = 0.0
+            for i in range(kk):
+                if alpha[i] != 0.0:
+                    for s_ in range(q):
+                        y[s_] += alpha[i] * Gg[idx[i], s_]
+            ynorm = 0.0
+            for s_ in range(q):
+                ynorm = max(ynorm, abs(y[s_]))
+            count = 0
+            for j in range(num_bases):
+                if is_box[j]:
+                    for s_ in range(q):
+                        if cable_base[s_] == j and abs(y[s_]) <= 1e-12 * ynorm:
+                            for a in range(n):
+                                dirs[count, a] = Ws[a, s_] * (t_max[s_] - t_min[s_])
+                            count += 1
                     continue
-                if nstored == stored.shape[0]:
-                    grown = np.empty((2 * nstored, n))
-                    grown[:nstored] = stored
-                    stored = grown
-                stored[nstored] = e
-                nstored += 1
-                for r in range(required_scaled.shape[0]):
-                    slack = d
-                    for i in range(n):
-                        slack -= e[i] * required_scaled[r, i]
-                    best = min(best, slack)
-    if nstored == 0:
-        return np.nan
-    return best
+                top = -np.inf
+                for v in range(vstart[j], vstart[j + 1]):
+                    val = 0.0
+                    for s_ in range(q):
+                        val += y[s_] * verts[v, s_]
+                    top = max(top, val)
+                first = -1
+                for v in range(vstart[j], vstart[j + 1]):
+                    val = 0.0
+                    for s_ in range(q):
+                        val += y[s_] * verts[v, s_]
+                    if val >= top - 10.0 * tol * norm:
+                        if first < 0:
+                            first = v
+                        else:
+                            for a in range(n):
+                                acc = 0.0
+                                for s_ in range(q):
+                                    acc += Ws[a, s_] * (verts[v, s_] - verts[first, s_])
+                                dirs[count, a] = acc
+                            count += 1
+            if count < n - 1 or _rank(dirs, count, 10.0 * tol, basis, work) != n - 1:
+                continue
+        nfacets += 1
+        for r in range(mR):
+            slack = hval
+            for i in range(kk):
+                slack -= alpha[i] * tg[idx[i], r]
+            best = min(best, slack / norm)
+    if nfacets == 0:
+        return np.nan, _ROUTE_NOT_COVERED, clipped
+    return best, _ROUTE_FACE_RANKS if ranks else _ROUTE_FAST, clipped
 
 
-@numba.njit(parallel=True, cache=True)
-def _margins_kernel(
-    poses,
-    kind,
-    dim,
-    n,
-    exits,
-    attach,
+@numba.njit(cache=True)
+def _pose_margins(
+    W_all_p,
+    C_p,
+    d_p,
+    row_base,
+    row_slip,
+    scale,
     t_min,
     t_max,
     cable_base,
     num_bases,
-    row_type,
-    row_base,
-    row_slip,
-    row_vec,
-    row_point,
-    row_offset,
-    required,
-    scale,
+    q_of,
+    cols_of,
+    Rs,
     tol,
-    has_friction,
+    modes,
+    ranks_forced,
+    out,
+    route,
 ):
-    N = poses.shape[0]
-    q = exits.shape[0]
-    K = row_type.shape[0]
-    modes = 3 if has_friction else 2
-    out = np.full((N, modes), np.nan)
-    req = required * scale
-    for p in numba.prange(N):
-        W = np.zeros((n, q))
-        if not _wrench_matrix(kind, dim, poses[p], exits, attach, W):
+    """The margins of one pose into ``out`` (modes,) and their routes into ``route``. (A function
+    of its own, so that numba allocates its work arrays per pose, never shared between threads.)"""
+    n, q = W_all_p.shape
+    K = row_base.shape[0]
+    k = q - n
+    mR = Rs.shape[0]
+    W = np.ascontiguousarray(W_all_p)
+    Ws = np.empty((n, q))
+    for i in range(n):
+        for s_ in range(q):
+            Ws[i, s_] = W[i, s_] * scale[i]
+    Z = np.zeros((n, q))
+    Nt = np.zeros((k, q))
+    if not _pseudo_inverse_and_null_space(Ws, Z, Nt):
+        return  # W is rank-deficient: hyperplane shifting
+    tp = np.zeros((mR, q))  # t_p = Ws⁺ r = Zᵀ r
+    for r in range(mR):
+        for s_ in range(q):
+            acc = 0.0
+            for i in range(n):
+                acc += Z[i, s_] * Rs[r, i]
+            tp[r, s_] = acc
+    use = np.empty(K, dtype=np.bool_)
+    # 1: A_1 (limits only), 0: A_2 (every row), 2: tipping rows only (robots with friction)
+    value, found = _box_margin(Ws, Z, Nt, tp, t_min, t_max)
+    code = _ROUTE_FAST if found else _ROUTE_NOT_COVERED
+    out[1], route[1] = value, code
+    for mode in (0, 2):
+        if mode >= modes:
             continue
-        Ws = W * scale.reshape(n, 1)
-        C = np.zeros((K, n))
-        _rows(dim, n, poses[p], row_type, row_vec, row_point, C)
-        for mode in range(modes):  # 0: A_2 (all rows), 1: A_1 (limits), 2: tipping only
-            count = 2 * q
-            for r in range(K):
-                if mode == 0 or (mode == 2 and not row_slip[r]):
-                    count += 1
-            G = np.zeros((count, q))
-            h = np.empty(count)
-            owner = np.empty(count, dtype=np.int64)
-            for s_ in range(q):
-                G[s_, s_] = 1.0
-                h[s_] = t_max[s_]
-                G[q + s_, s_] = -1.0
-                h[q + s_] = -t_min[s_]
-                owner[s_] = cable_base[s_]
-                owner[q + s_] = cable_base[s_]
-            row = 2 * q
-            for r in range(K):
-                if mode == 0 or (mode == 2 and not row_slip[r]):
-                    for s_ in range(q):
-                        if cable_base[s_] == row_base[r]:
-                            acc = 0.0
-                            for i in range(n):
-                                acc += C[r, i] * W[i, s_]
-                            G[row, s_] = acc
-                    h[row] = row_offset[r]
-                    owner[row] = row_base[r]
-                    row += 1
-            out[p, mode] = _margin_k2(Ws, G, h, owner, cable_base, num_bases, req, tol)
-    return out
+        if K == 0:  # no base rows (a fixed frame): the same set as A_1
+            out[mode], route[mode] = out[1], route[1]
+            continue
+        for r in range(K):
+            use[r] = mode == 0 or not row_slip[r]
+        value, code, clipped = _mode_margin(
+            Ws,
+            W,
+            C_p,
+            d_p,
+            use,
+            row_base,
+            t_min,
+            t_max,
+            cable_base,
+            num_bases,
+            q_of,
+            cols_of,
+            Z,
+            Nt,
+            tp,
+            tol,
+            ranks_forced,
+        )
+        if clipped:
+            out[mode], route[mode] = value, code
+        else:  # every base row is redundant: the same set as A_1
+            out[mode], route[mode] = out[1], route[1]
 
 
-def margins_nd(robot: Robot, poses) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-    """Exact capacity margins ``(margin, cable_margin, tipping_margin)`` of many poses.
+@numba.njit(parallel=True, cache=True)
+def _margins_kernel(
+    W_all, C_all, d_all, row_base, row_slip, scale, t_min, t_max, cable_base, num_bases, Rs, tol, modes, ranks_forced
+):
+    N, n, q = W_all.shape
+    k = q - n
+    out = np.full((N, modes), np.nan)
+    route = np.full((N, modes), _ROUTE_NOT_COVERED, dtype=np.int8)
+    q_of = np.zeros(num_bases, dtype=np.int64)
+    for s_ in range(q):
+        q_of[cable_base[s_]] += 1
+    cols_of = np.zeros((num_bases, max(1, q_of.max())), dtype=np.int64)
+    filled = np.zeros(num_bases, dtype=np.int64)
+    for s_ in range(q):
+        j = cable_base[s_]
+        cols_of[j, filled[j]] = s_
+        filled[j] += 1
+    if k < 0 or k > MAX_NULL_DIM:
+        return out, route
+    for s_ in range(q):
+        if not t_max[s_] - t_min[s_] > tol:
+            return out, route  # a fixed tension: T is lower-dimensional (hyperplane shifting)
+    for p in numba.prange(N):
+        _pose_margins(
+            W_all[p],
+            C_all[p],
+            d_all[p],
+            row_base,
+            row_slip,
+            scale,
+            t_min,
+            t_max,
+            cable_base,
+            num_bases,
+            q_of,
+            cols_of,
+            Rs,
+            tol,
+            modes,
+            ranks_forced,
+            out[p],
+            route[p],
+        )
+    return out, route
 
-    Compiled for the common case of a two-dimensional null space of W (8 cables and a 6-DoF
-    platform, 5 cables and a 3-D wrench, …); any other pose is computed by hyperplane shifting
-    (`mcdpr.sets.general`). Same numbers as `mcdpr.evaluate(..., method="hsm")`, in N in the metric
-    ``‖(f, m / L)‖``; ``tipping_margin`` is None for robots without friction.
+
+@dataclass(frozen=True)
+class MarginsND:
+    """Exact capacity margins of N poses and the route that computed each.
+
+    Attributes
+    ----------
+    margin, cable_margin : ndarray, shape (N,)
+        Margins of R on ``A_2`` and ``A_1`` (N, metric ``‖(f, m / L)‖``); ``-inf`` for an empty set.
+    tipping_margin : ndarray, shape (N,), or None
+        On the set with tipping rows but no slip rows; None for robots without friction.
+    route : ndarray of int8, shape (N,)
+        Index into `ROUTES` of the slowest route any of the pose's sets took: ``"compiled"`` (the
+        kernel, every facet candidate is a facet), ``"compiled_face_ranks"`` (the kernel, with
+        the face of each candidate checked, at degenerate tension spaces) or ``"hsm"``
+        (hyperplane shifting per pose, `mcdpr.sets.general`).
+
+    Unpacks as ``margin, cable_margin, tipping_margin`` (the tuple earlier versions returned).
+    """
+
+    margin: np.ndarray
+    cable_margin: np.ndarray
+    tipping_margin: np.ndarray | None
+    route: np.ndarray
+
+    @property
+    def routes(self) -> dict[str, int]:
+        """How many poses took each route, e.g. ``{"compiled": 998, "compiled_face_ranks": 2, "hsm": 0}``."""
+        counts = np.bincount(self.route, minlength=len(ROUTES))
+        return {name: int(c) for name, c in zip(ROUTES, counts, strict=True)}
+
+    def __iter__(self):
+        return iter((self.margin, self.cable_margin, self.tipping_margin))
+
+
+_CHUNK = 4096
+
+
+def margins_nd(robot: Robot, poses, *, _face_ranks: bool = False) -> MarginsND:
+    """Exact capacity margins of many poses of a robot of any kind (compiled, batched).
+
+    The rows of every base come from `mcdpr.statics.constraints.base_constraints` and the wrench
+    matrices from `mcdpr.statics.platform.wrench_matrix_nd`; the kernel enumerates the facets of
+    ``A_1``, ``A_2`` (and, with friction, the set without slip) as described above this function
+    in the source and in docs/performance.md. Poses it does not cover are computed by hyperplane
+    shifting (`mcdpr.sets.general`); ``route`` says which took which. Same numbers as
+    `mcdpr.evaluate(..., method="hsm")`.
+
+    Examples
+    --------
+    >>> import mcdpr
+    >>> robot = mcdpr.load_robot(mcdpr.example_path("fixed_cdpr_eight_cables"))
+    >>> result = margins_nd(robot, [[0.3, 0.2, 1.2, 0.1, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]])
+    >>> result.routes
+    {'compiled': 2, 'compiled_face_ranks': 0, 'hsm': 0}
+    >>> bool((result.margin == result.cable_margin).all())  # a fixed frame: A_2 = A_1
+    True
     """
     from mcdpr.sets.general import compute_wrench_set_nd
     from mcdpr.sets.wrench_set import capacity_margin
-    from mcdpr.statics.platform import cable_directions, wrench_scale
+    from mcdpr.statics.constraints import base_constraints
+    from mcdpr.statics.platform import wrench_matrix_nd, wrench_scale
 
     P, _ = as_pose_array(robot, poses)
-    packed = pack_robot_nd(robot)
     scale = wrench_scale(robot)
-    out = _margins_kernel(
-        np.ascontiguousarray(P),
-        packed.kind,
-        packed.dim,
-        packed.n,
-        packed.exits,
-        packed.attach,
-        packed.t_min,
-        packed.t_max,
-        packed.cable_base,
-        len(robot.bases),
-        packed.row_type,
-        packed.row_base,
-        packed.row_slip,
-        packed.row_vec,
-        packed.row_point,
-        packed.row_offset,
-        packed.required,
-        scale,
-        packed.tolerance,
-        packed.has_friction,
-    )
-    todo = np.flatnonzero(np.isnan(out).any(axis=1))
-    if len(todo):
-        cable_directions(robot, P[todo])  # raises the PoseError for an attachment on an exit point
+    t_min, t_max = robot.tension_limits
     R = robot.required_wrench_set
-    for i in todo:
-        sets = [(True, True), (False, False), (True, False)][: out.shape[1]]
+    modes = 3 if robot.has_friction else 2
+    out = np.empty((len(P), modes))
+    codes = np.empty((len(P), modes), dtype=np.int8)
+    tol = RELATIVE_TOLERANCE * robot.force_scale
+    for start in range(0, len(P), _CHUNK):
+        chunk = P[start : start + _CHUNK]
+        W = np.ascontiguousarray(wrench_matrix_nd(robot, chunk), dtype=np.float64)  # PoseError on an exit point
+        bc = base_constraints(robot, chunk)
+        slip = np.array([kind == "slip" for kind in bc.kind], dtype=np.bool_)
+        out[start : start + len(chunk)], codes[start : start + len(chunk)] = _margins_kernel(
+            W,
+            np.ascontiguousarray(bc.normals, dtype=np.float64),
+            np.ascontiguousarray(bc.offsets, dtype=np.float64),
+            bc.base.astype(np.int64),
+            slip,
+            scale,
+            t_min.astype(np.float64),
+            t_max.astype(np.float64),
+            robot.cable_base.astype(np.int64),
+            len(robot.bases),
+            np.ascontiguousarray(R * scale, dtype=np.float64),
+            tol,
+            modes,
+            _face_ranks,
+        )
+    sets = [(True, True), (False, False), (True, False)][:modes]
+    for i in np.flatnonzero((codes == _ROUTE_NOT_COVERED).any(axis=1)):
         for mode, (tipping, friction) in enumerate(sets):
-            if np.isnan(out[i, mode]):
+            if codes[i, mode] == _ROUTE_NOT_COVERED:
                 ws = compute_wrench_set_nd(robot, P[i], tipping=tipping, friction=friction)
                 out[i, mode] = capacity_margin(ws, R)
-    tipping_margin = out[:, 2].copy() if out.shape[1] == 3 else None
-    return out[:, 0].copy(), out[:, 1].copy(), tipping_margin
+    tipping_margin = out[:, 2].copy() if modes == 3 else None
+    return MarginsND(out[:, 0].copy(), out[:, 1].copy(), tipping_margin, codes.max(axis=1))
 
 
-__all__ = ["EXIT_POINT_TOLERANCE", "PackedRobotND", "feasibility_status", "margins_nd", "pack_robot_nd"]
+__all__ = [
+    "EXIT_POINT_TOLERANCE",
+    "MAX_NULL_DIM",
+    "ROUTES",
+    "MarginsND",
+    "PackedRobotND",
+    "feasibility_status",
+    "margins_nd",
+    "pack_robot_nd",
+]
