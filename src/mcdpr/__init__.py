@@ -15,7 +15,7 @@ from importlib import import_module
 __version__ = "0.1.0"
 
 _PUBLIC = {
-    "errors": ("McdprError", "PoseError", "RobotFileError"),
+    "errors": ("GeometryError", "McdprError", "PoseError", "RobotFileError"),
     "status": ("Status",),
     "model.robot": ("Base", "Cable", "Obstacle", "Robot", "inertial_wrenches"),
     "model.file": ("example_path", "load_robot", "robot_from_dict", "robot_json_schema", "robot_mapping_from_text"),

@@ -23,3 +23,12 @@ class RobotFileError(McdprError, ValueError):
 
 class PoseError(McdprError, ValueError):
     """A pose at which the analysis is undefined (for example on a cable exit point)."""
+
+
+class GeometryError(McdprError, ValueError):
+    """A wrench set that a polytope route cannot compute at this pose (Qhull cannot resolve its
+    precision problems, or hyperplane shifting would need more candidate normals than its cap).
+
+    The message names the route, the reason and what to use instead; it is never a silently
+    wrong or incomplete set.
+    """

@@ -1299,8 +1299,15 @@ def _pose_margins(
             tp[r, s_] = acc
     use = np.empty(K, dtype=np.bool_)
     # 1: A_1 (limits only), 0: A_2 (every row), 2: tipping rows only (robots with friction)
-    value, found = _box_margin(Ws, Z, Nt, tp, t_min, t_max)
-    code = _ROUTE_FAST if found else _ROUTE_NOT_COVERED
+    if ranks_forced:  # the generic enumeration with the face test, also for the box
+        for r in range(K):
+            use[r] = False
+        value, code, _ = _mode_margin(
+            Ws, W, C_p, d_p, use, row_base, t_min, t_max, cable_base, num_bases, q_of, cols_of, Z, Nt, tp, tol, True
+        )
+    else:
+        value, found = _box_margin(Ws, Z, Nt, tp, t_min, t_max)
+        code = _ROUTE_FAST if found else _ROUTE_NOT_COVERED
     out[1], route[1] = value, code
     for mode in (0, 2):
         if mode >= modes:

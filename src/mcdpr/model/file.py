@@ -21,6 +21,8 @@ from mcdpr.model.robot import Base, Cable, Obstacle, Robot
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 # A point is a list of coordinates: 2 for planar robots (x, y), 3 for spatial robots (x, y, z).
 Point = Annotated[list[FiniteFloat], Field(min_length=2, max_length=3)]
+Wrench = Annotated[list[FiniteFloat], Field(min_length=2, max_length=6)]
+"""A wrench: 2 or 3 force components, 3 for a planar body (f_x, f_y, m_z), 6 for a rigid body."""
 
 SUPPORTED_DIMS = (2, 3)
 # Wrench components of each end-effector kind: (f_x, f_y, m_z) and (f_x, f_y, f_z, m_x, m_y, m_z).
@@ -229,11 +231,12 @@ class RobotSpec(_Spec):
     )
     end_effector: EndEffectorSpec
     bases: list[BaseSpec] = Field(min_length=1)
-    required_wrench_set: list[Point] | None = Field(
+    required_wrench_set: list[Wrench] | None = Field(
         None,
         min_length=1,
-        description="Vertices of the required wrench set: forces the cables must apply on the "
-        "end-effector, N. Default: the force that holds the end-effector's weight, (0, m g).",
+        description="Vertices of the required wrench set: wrenches the cables must apply on the "
+        "end-effector (N, and N m about its reference point; as many components as the wrench "
+        "dimension: 2-3, or 6 for a rigid body). Default: the force that holds its weight, (0, m g).",
     )
     dynamic: DynamicSpec | None = Field(
         None,

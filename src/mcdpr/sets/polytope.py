@@ -18,6 +18,8 @@ import numpy as np
 from scipy.optimize import nnls
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
+from mcdpr.errors import GeometryError
+
 
 @dataclass(frozen=True)
 class Polytope:
@@ -117,7 +119,14 @@ def _full_dimensional_hull(points: np.ndarray, tolerance: float) -> tuple[np.nda
     facet's hyperplane (within ``10 · tolerance``), which merges coplanar simplices without
     merging distinct facets at a small angle. Each facet is refitted through its points.
     """
-    hull = ConvexHull(points)
+    try:
+        hull = ConvexHull(points)
+    except QhullError as error:
+        reason = _qhull_reason(error)
+        raise GeometryError(
+            f"the convex hull of {len(points)} points in {points.shape[1]}-D failed in Qhull ({reason}); "
+            "use method='hsm' or the default compiled route"
+        ) from None
     simplices = hull.simplices
     distance = np.abs(points @ hull.equations[:, :-1].T + hull.equations[:, -1])  # (points, simplices)
     unassigned = np.ones(len(simplices), bool)
@@ -229,7 +238,11 @@ def minkowski_sum_by_hyperplane_shifting(
             np.array([hi, -lo]),
         )
     if comb(len(D), k - 1) > max_candidates:
-        raise ValueError(f"hyperplane shifting: {comb(len(D), k - 1)} candidate normals, more than {max_candidates}")
+        raise GeometryError(
+            f"hyperplane shifting: {len(D)} edge directions give {comb(len(D), k - 1):,} candidate normals "
+            f"(C({len(D)}, {k - 1})), more than its cap of {max_candidates:,}; use the default compiled route "
+            "(mcdpr.evaluate without method) or method='hull'"
+        )
     normals = []
     for chunk in _chunks(combinations(range(len(D)), k - 1), 50_000):
         idx = np.array(chunk, dtype=np.intp)
@@ -259,7 +272,7 @@ def minkowski_sum_by_hyperplane_shifting(
             facets.append(c)
             faces.add(face)
     ln, ld = E[facets], h[facets]
-    lv = _vertices_from_facets(ln, ld, np.sum([y.mean(axis=0) for y in Y], axis=0), tol)
+    lv = _vertices_from_facets(ln, ld, np.sum([y.mean(axis=0) for y in Y], axis=0), tol, summands=Y)
     vertices = origin + lv @ basis.T
     if k == n:
         # Express the facets in the original coordinates (basis is a rotation here).
@@ -297,9 +310,18 @@ def _unique_directions(D: np.ndarray, *, exact: bool = True) -> np.ndarray:
     return D[keep]
 
 
-def _vertices_from_facets(normals, offsets, interior, tolerance):
+def _vertices_from_facets(normals, offsets, interior, tolerance, summands=None):
     """Vertices of ``{y : normals y ≤ offsets}`` (full-dimensional, bounded) by Qhull's half-space
-    intersection about an interior point."""
+    intersection about an interior point.
+
+    Qhull's default options can stop on a precision error ("wide merge") for sets with many
+    nearly-parallel facets (about 4 % of the poses of an 8-cable CDPR). Then, when the set is a
+    Minkowski sum whose ``summands`` (vertex arrays) are given and their product is small, the
+    vertices are the sums of summand vertices that lie on facets spanning the space (exact, no
+    Qhull); otherwise Qhull is retried with ``Qx Q12`` and its result checked (every facet must
+    hold vertices spanning it). If nothing succeeds: `GeometryError`, never an empty or partial
+    vertex list.
+    """
     k = normals.shape[1]
     if k == 2:
         points = []
@@ -312,13 +334,60 @@ def _vertices_from_facets(normals, offsets, interior, tolerance):
                 if np.all(normals @ y <= offsets + tolerance):
                     points.append(y)
         return _unique_points(np.array(points).reshape(-1, 2), tolerance)
+    halfspaces = np.hstack([normals, -offsets[:, None]])
+    reasons = []
     try:
-        hs = HalfspaceIntersection(np.hstack([normals, -offsets[:, None]]), interior)
-        points = hs.intersections
-    except QhullError:
-        points = np.zeros((0, k))
-    points = points[np.all(points @ normals.T <= offsets + 10 * tolerance, axis=1)]
-    return _true_vertices(_unique_points(points, tolerance), normals, offsets, tolerance)
+        points = HalfspaceIntersection(halfspaces, interior).intersections
+        points = points[np.all(points @ normals.T <= offsets + 10 * tolerance, axis=1)]
+        return _true_vertices(_unique_points(points, tolerance), normals, offsets, tolerance)
+    except QhullError as error:
+        reasons.append(f"default options: {_qhull_reason(error)}")
+    if summands is not None and np.prod([float(len(V)) for V in summands]) <= _MAX_SUM_POINTS:
+        points = np.zeros((1, k))
+        for V in summands:
+            points = (points[:, None, :] + V[None, :, :]).reshape(-1, k)
+            # A sum of summand vertices is a vertex only if it lies on k facets at least.
+        slack = offsets[None, :] - points @ normals.T
+        keep = (slack >= -10 * tolerance).all(axis=1) & ((slack <= 10 * tolerance).sum(axis=1) >= k)
+        return _true_vertices(_unique_points(points[keep], tolerance), normals, offsets, tolerance)
+    try:
+        points = HalfspaceIntersection(halfspaces, interior, qhull_options="Qx Q12").intersections
+        points = points[np.all(points @ normals.T <= offsets + 10 * tolerance, axis=1)]
+        vertices = _true_vertices(_unique_points(points, tolerance), normals, offsets, tolerance)
+        if _facets_are_spanned(vertices, normals, offsets, tolerance):
+            return vertices
+        reasons.append("options Qx Q12: some facet holds too few of the vertices found")
+    except QhullError as error:
+        reasons.append(f"options Qx Q12: {_qhull_reason(error)}")
+    raise GeometryError(
+        f"the vertices of a {k}-D polytope with {len(normals)} facets could not be computed by Qhull's "
+        f"half-space intersection ({'; '.join(reasons)}); its facets and the capacity margin are exact, "
+        "use method='hull' for its vertices"
+    )
+
+
+_MAX_SUM_POINTS = 200_000
+"""Largest product of summand vertex counts that `_vertices_from_facets` enumerates."""
+
+
+def _qhull_reason(error: QhullError) -> str:
+    """The line of Qhull's message that says what went wrong (its first error line)."""
+    lines = [line.strip() for line in str(error).strip().splitlines() if line.strip()]
+    errors = [line for line in lines if "error" in line.lower()]
+    return (errors or lines or ["Qhull failed"])[0]
+
+
+def _facets_are_spanned(vertices, normals, offsets, tolerance) -> bool:
+    """Whether each facet holds vertices whose affine hull has dimension ``k − 1``."""
+    k = normals.shape[1]
+    if len(vertices) <= k:
+        return False
+    on = np.abs(vertices @ normals.T - offsets) <= 10 * tolerance  # (v, m)
+    for f in range(len(normals)):
+        face = vertices[on[:, f]]
+        if len(face) < k or np.linalg.matrix_rank(face[1:] - face[0], tol=10 * tolerance) != k - 1:
+            return False
+    return True
 
 
 def distance_to_polytope(points, polytope: Polytope) -> np.ndarray:
