@@ -1,0 +1,178 @@
+"""Exact n-D capacity margins, compiled (`mcdpr.engine.general.margins_nd`), side by side with
+pycapacity's `hyper_plane_shift_method` on the same W and tension box, in one run.
+
+    .venv/bin/pip install -e '.[bench]'
+    .venv/bin/python benchmarks/bench_nd.py [--quick] [--write]
+
+For each 6-DoF bundled robot, on the same random poses (positions over the frame, orientations
+within ±0.15 rad):
+
+- pycapacity: per pose, `hyper_plane_shift_method(S W, t_min, t_max)` (A_1 only: pycapacity has
+  no tipping or slip rows) and the margin ``min(d − H r)`` of the required wrench; W is computed
+  beforehand and not timed.
+- ours, like for like: `margins_nd` of the same robot with every base bolted down
+  (`Robot.with_fixed_bases`: A_1 only), W included in the time.
+- ours, everything: `margins_nd` of the robot (A_1, A_2 and, with friction, the set without slip).
+
+It checks that both A_1 margins agree, counts the routes the poses took (random poses and a grid
+at zero orientation, where symmetric poses make degenerate tension spaces likelier), and times
+each single-pose call to show that no pose takes a route slower than pycapacity's.
+Plain runs print; ``--write`` also rewrites the section of docs/performance.md between the
+``bench-nd`` markers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import re
+import time
+from datetime import date
+from pathlib import Path
+
+import numba
+import numpy as np
+
+import mcdpr
+from mcdpr.engine.general import margins_nd
+from mcdpr.statics.platform import wrench_matrix_nd, wrench_scale
+
+ROBOTS = ("fixed_cdpr_eight_cables", "fastkit_like", "four_bases_eight_cables")
+DOC = Path(__file__).resolve().parent.parent / "docs" / "performance.md"
+START, END = "<!-- bench-nd:start -->", "<!-- bench-nd:end -->"
+
+
+def random_poses(robot, n, rng):
+    exits = robot.exit_points
+    lo, hi = 0.7 * exits.min(axis=0), 0.7 * exits.max(axis=0)
+    lo[2], hi[2] = 0.1, exits[:, 2].max()
+    return np.hstack([rng.uniform(lo, hi, size=(n, 3)), rng.uniform(-0.15, 0.15, size=(n, 3))])
+
+
+def grid_poses(robot, per_axis):
+    exits = robot.exit_points
+    axes = [np.linspace(0.7 * exits[:, i].min(), 0.7 * exits[:, i].max(), per_axis) for i in range(2)]
+    axes.append(np.linspace(0.1, exits[:, 2].max(), per_axis))
+    X, Y, Z = np.meshgrid(*axes, indexing="ij")
+    return np.column_stack([X.ravel(), Y.ravel(), Z.ravel(), np.zeros((X.size, 3))])
+
+
+def best_time(fn, repeats):
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def pycapacity_margins(robot, poses):
+    from pycapacity.algorithms import hyper_plane_shift_method
+
+    S = wrench_scale(robot)
+    t_min, t_max = robot.tension_limits
+    R = robot.required_wrench_set * S
+    Ws = [S[:, None] * W for W in wrench_matrix_nd(robot, poses)]
+
+    def run():
+        out = []
+        for W in Ws:
+            H, d = hyper_plane_shift_method(W, t_min, t_max)
+            out.append(float(np.min(np.ravel(d)[None, :] - R @ np.asarray(H).T)))
+        return np.array(out)
+
+    return run
+
+
+def load():
+    return ", ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer poses and repeats")
+    parser.add_argument("--write", action="store_true", help="rewrite the bench-nd section of docs/performance.md")
+    args = parser.parse_args(argv)
+    n_ours = 20_000 if not args.quick else 4_000
+    n_pyc = 200 if not args.quick else 40
+    repeats = 5 if not args.quick else 2
+    load_before = load()
+    lines = []
+    routes_lines = []
+    for name in ROBOTS:
+        robot = mcdpr.load_robot(mcdpr.example_path(name))
+        fixed = robot.with_fixed_bases()
+        rng = np.random.default_rng(0)
+        P = random_poses(robot, n_ours, rng)
+        margins_nd(robot, P[:10])  # compile (or load from numba's cache)
+        margins_nd(fixed, P[:10])
+        pyc = pycapacity_margins(robot, P[:n_pyc])
+        theirs = pyc()
+        ours_a1 = margins_nd(fixed, P[:n_pyc]).cable_margin
+        agree = float(np.max(np.abs(ours_a1 - theirs)) / robot.force_scale)
+        t_pyc = best_time(pyc, max(1, repeats // 2)) / n_pyc
+        t_a1 = best_time(lambda fixed=fixed, P=P: margins_nd(fixed, P), repeats) / n_ours
+        t_all = best_time(lambda robot=robot, P=P: margins_nd(robot, P), repeats) / n_ours
+        lines.append(
+            f"| `{name}` | {1 / t_pyc:,.0f} | {1 / t_a1:,.0f} | **{t_pyc / t_a1:,.0f}x** | {1 / t_all:,.0f} | "
+            f"**{t_pyc / t_all:,.0f}x** | {agree:.1e} |"
+        )
+        # Routes on the random poses and on a grid at zero orientation; the slowest single pose.
+        grid = grid_poses(robot, 12 if not args.quick else 6)
+        routes = {}
+        for poses in (P, grid):
+            for k, v in margins_nd(robot, poses).routes.items():
+                routes[k] = routes.get(k, 0) + v
+        single = [best_time(lambda p=p, robot=robot: margins_nd(robot, p[None, :]), 1) for p in P[:300]]
+        single += [best_time(lambda p=p, robot=robot: margins_nd(robot, p[None, :]), 1) for p in grid[::7]]
+        shown = ", ".join(f"{k} {v:,}" for k, v in routes.items())
+        routes_lines.append(
+            f"| `{name}` | {len(P) + len(grid):,} | {shown} | {max(single) * 1e3:.2f} | {t_pyc * 1e3:.2f} |"
+        )
+    load_after = load()
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import pycapacity
+
+    header = (
+        f"Measured by `.venv/bin/python benchmarks/bench_nd.py{' --quick' if args.quick else ''}` on "
+        f"{date.today().isoformat()}: {cpu}, {os.cpu_count()} cores, numba {numba.__version__} "
+        f"({numba.get_num_threads()} threads), numpy {np.__version__}, pycapacity {pycapacity.__version__}. "
+        f"The machine was shared: load average {load_before} (1, 5, 15 min) before the run and {load_after} "
+        f"after it, on 2 cores, so absolute rates are lower than on an idle machine; the ratios are measured "
+        f"in one run on the same poses. Times are the best of {repeats} runs (pycapacity: of "
+        f"{max(1, repeats // 2)}), on {n_ours:,} poses (pycapacity: the first {n_pyc})."
+    )
+    table = [
+        "| robot | pycapacity hsm, A_1, poses/s | ours, A_1 only, poses/s | ratio | ours, A_1 + A_2 (+ no-slip set), "
+        "poses/s | ratio | A_1 margins differ by (relative) |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+        *lines,
+    ]
+    routes_table = [
+        "| robot | poses (random + grid) | routes taken | slowest single-pose call, ms | pycapacity per pose, ms |",
+        "|---|---:|---|---:|---:|",
+        *routes_lines,
+    ]
+    text = "\n".join([header, "", *table, "", *routes_table])
+    print(text)
+    if args.write:
+        doc = DOC.read_text()
+        if START not in doc:
+            raise SystemExit(f"{DOC}: no {START} marker")
+        new = re.sub(re.escape(START) + ".*?" + re.escape(END), START + "\n" + text + "\n" + END, doc, flags=re.S)
+        from mcdpr._files import write_text
+
+        write_text(DOC, new)
+        print(f"wrote {DOC}")
+
+
+if __name__ == "__main__":
+    main()
