@@ -1,6 +1,12 @@
-"""A compiled batch kernel for the exact workspace class of robots of any kind (numba).
+"""Compiled batch kernels (numba) for robots of any kind: the exact workspace class
+(`feasibility_status`) and the exact capacity margins (`margins_nd`, the default route of
+`mcdpr.evaluate` for every kind but the planar point mass).
 
-For each pose and each vertex ``r`` of the required wrench set it decides whether some tensions
+Both take the wrench matrices from `mcdpr.statics.platform.wrench_matrix_nd` and the base rows
+from `mcdpr.statics.constraints.base_constraints`, batch by batch: the kernels hold no physics of
+their own.
+
+Status. For each pose and each vertex ``r`` of the required wrench set it decides whether some tensions
 ``t`` satisfy ``W t = r``, ``t_min ≤ t ≤ t_max`` and the base rows ``C_j W_j t_j ≤ d_j``
 (`mcdpr.statics.constraints`), for three constraint sets: none (``A_1``), tipping only, and tipping with
 slip (``A_2``). The class follows as in `mcdpr.analysis.evaluate`.
@@ -26,184 +32,49 @@ import numpy as np
 
 from mcdpr.model.robot import Robot
 from mcdpr.sets.planar import RELATIVE_TOLERANCE
-from mcdpr.statics.constraints import FRICTION_PYRAMID_FACES, support_polygon
 from mcdpr.statics.platform import EXIT_POINT_TOLERANCE, as_pose_array
 from mcdpr.status import Status
-
-# Row types of the packed base constraints.
-_CONSTANT, _SPATIAL_TIPPING, _PLANAR_TIPPING = 0, 1, 2
-_KIND_CODES = {"point": 0, "planar_body": 1, "rigid_body": 2}
 
 
 @dataclass(frozen=True)
 class PackedRobotND:
-    """The robot as flat arrays for the kernel (rows of every mobile base, cables by base)."""
+    """The robot's pose-independent arrays for the status kernel (tension limits, cables by base,
+    required wrenches, tolerance). The wrench matrices and base rows of each batch come from
+    `mcdpr.statics.platform.wrench_matrix_nd` and `mcdpr.statics.constraints.base_constraints`."""
 
-    kind: int
-    dim: int
-    n: int
-    exits: np.ndarray  # (q, dim)
-    attach: np.ndarray  # (q, dim) platform frame
+    robot: Robot
     t_min: np.ndarray
     t_max: np.ndarray
-    cable_base: np.ndarray  # (q,)
-    row_type: np.ndarray  # (K,)
-    row_base: np.ndarray  # (K,)
-    row_slip: np.ndarray  # (K,) bool: a slip row
-    row_vec: np.ndarray  # (K, n) constant row, or (e, c) / (c, sign) parameters
-    row_point: np.ndarray  # (K, 3)
-    row_offset: np.ndarray  # (K,)
-    required: np.ndarray  # (m, n)
+    cable_base: np.ndarray
+    required: np.ndarray
     tolerance: float
     has_friction: bool
 
 
 def pack_robot_nd(robot: Robot) -> PackedRobotND:
-    n, dim = robot.wrench_dim, robot.dim
-    types, owners, slip, vecs, points, offsets = [], [], [], [], [], []
-    g = robot.gravity
-    for j, base in enumerate(robot.bases):
-        if base.fixed:
-            continue
-        if dim == 2:
-            w = np.array([0.0, -base.mass * g])
-            for c, sign in ((base.left_contact, -1.0), (base.right_contact, 1.0)):
-                G = (base.center_of_mass - c)[0] * w[1] - (base.center_of_mass - c)[1] * w[0]
-                vec = np.zeros(n)
-                vec[0] = sign
-                types.append(_PLANAR_TIPPING)
-                vecs.append(vec)
-                points.append(np.array([c[0], c[1], 0.0]))
-                offsets.append(sign * G)
-                owners.append(j)
-                slip.append(False)
-            if base.friction is not None:
-                for sx in (1.0, -1.0):
-                    vec = np.zeros(n)
-                    vec[0], vec[1] = sx, -base.friction
-                    types.append(_CONSTANT)
-                    vecs.append(vec)
-                    points.append(np.zeros(3))
-                    offsets.append(base.friction * base.mass * g)
-                    owners.append(j)
-                    slip.append(True)
-        else:
-            w = np.array([0.0, 0.0, -base.mass * g])
-            hull = support_polygon(base)
-            for k in range(len(hull)):
-                c, c_next = hull[k], hull[(k + 1) % len(hull)]
-                e = (c_next - c) / np.linalg.norm(c_next - c)
-                vec = np.zeros(n)
-                vec[:3] = e
-                types.append(_SPATIAL_TIPPING)
-                vecs.append(vec)
-                points.append(c)
-                offsets.append(-e @ np.cross(base.center_of_mass - c, w))
-                owners.append(j)
-                slip.append(False)
-            if base.friction is not None:
-                faces = FRICTION_PYRAMID_FACES
-                mu = base.friction * np.cos(np.pi / faces)
-                for i in range(faces):
-                    phi = 2 * np.pi * i / faces
-                    vec = np.zeros(n)
-                    vec[0], vec[1], vec[2] = np.cos(phi), np.sin(phi), -mu
-                    types.append(_CONSTANT)
-                    vecs.append(vec)
-                    points.append(np.zeros(3))
-                    offsets.append(mu * base.mass * g)
-                    owners.append(j)
-                    slip.append(True)
     t_min, t_max = robot.tension_limits
-    attach = np.array([np.zeros(dim) if c.attachment is None else c.attachment for c in robot.cables])
-    K = len(types)
     return PackedRobotND(
-        kind=_KIND_CODES[robot.end_effector_kind],
-        dim=dim,
-        n=n,
-        exits=np.ascontiguousarray(robot.exit_points, dtype=np.float64),
-        attach=np.ascontiguousarray(attach, dtype=np.float64),
+        robot=robot,
         t_min=t_min.astype(np.float64),
         t_max=t_max.astype(np.float64),
         cable_base=robot.cable_base.astype(np.int64),
-        row_type=np.array(types, dtype=np.int64).reshape(K),
-        row_base=np.array(owners, dtype=np.int64).reshape(K),
-        row_slip=np.array(slip, dtype=np.bool_).reshape(K),
-        row_vec=np.array(vecs, dtype=np.float64).reshape(K, n),
-        row_point=np.array(points, dtype=np.float64).reshape(K, 3),
-        row_offset=np.array(offsets, dtype=np.float64).reshape(K),
         required=np.ascontiguousarray(robot.required_wrench_set, dtype=np.float64),
         tolerance=RELATIVE_TOLERANCE * robot.force_scale,
         has_friction=robot.has_friction,
     )
 
 
-@numba.njit(cache=True)
-def _wrench_matrix(kind, dim, pose, exits, attach, W):
-    """Fill W (n, q); return False when an attachment point is on its exit point."""
-    q = exits.shape[0]
-    R = np.eye(3)
-    if kind == 1:
-        c, s = np.cos(pose[2]), np.sin(pose[2])
-        R[0, 0], R[0, 1], R[1, 0], R[1, 1] = c, -s, s, c
-    elif kind == 2:
-        cr, sr = np.cos(pose[3]), np.sin(pose[3])
-        cp, sp = np.cos(pose[4]), np.sin(pose[4])
-        cy, sy = np.cos(pose[5]), np.sin(pose[5])
-        R[0, 0], R[0, 1], R[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
-        R[1, 0], R[1, 1], R[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
-        R[2, 0], R[2, 1], R[2, 2] = -sp, cp * sr, cp * cr
-    arm = np.zeros(3)
-    u = np.zeros(3)
-    for s_ in range(q):
-        for i in range(3):
-            arm[i] = 0.0
-        if kind != 0:
-            for i in range(dim):
-                acc = 0.0
-                for k in range(dim):
-                    acc += R[i, k] * attach[s_, k]
-                arm[i] = acc
-        norm = 0.0
-        for i in range(dim):
-            u[i] = exits[s_, i] - pose[i] - arm[i]
-            norm += u[i] * u[i]
-        norm = np.sqrt(norm)
-        if norm <= 1e-9:
-            return False
-        for i in range(dim):
-            u[i] /= norm
-            W[i, s_] = u[i]
-        if kind == 1:
-            W[2, s_] = arm[0] * u[1] - arm[1] * u[0]
-        elif kind == 2:
-            W[3, s_] = arm[1] * u[2] - arm[2] * u[1]
-            W[4, s_] = arm[2] * u[0] - arm[0] * u[2]
-            W[5, s_] = arm[0] * u[1] - arm[1] * u[0]
-    return True
+def _batch_statics(robot: Robot, poses: np.ndarray):
+    """Wrench matrices and base rows of a batch of poses, from the one builder of each."""
+    from mcdpr.statics.constraints import base_constraints
+    from mcdpr.statics.platform import wrench_matrix_nd
 
-
-@numba.njit(cache=True)
-def _rows(dim, n, pose, row_type, row_vec, row_point, C):
-    """The wrench-space rows C (K, n) at this pose."""
-    for k in range(row_type.shape[0]):
-        for i in range(n):
-            C[k, i] = row_vec[k, i]
-        if row_type[k] == 1:
-            e0, e1, e2 = row_vec[k, 0], row_vec[k, 1], row_vec[k, 2]
-            d0, d1, d2 = row_point[k, 0] - pose[0], row_point[k, 1] - pose[1], row_point[k, 2] - pose[2]
-            C[k, 0] = e1 * d2 - e2 * d1
-            C[k, 1] = e2 * d0 - e0 * d2
-            C[k, 2] = e0 * d1 - e1 * d0
-            if n == 6:
-                C[k, 3], C[k, 4], C[k, 5] = -e0, -e1, -e2
-        elif row_type[k] == 2:
-            sign = row_vec[k, 0]
-            rx, ry = pose[0] - row_point[k, 0], pose[1] - row_point[k, 1]
-            C[k, 0] = -sign * ry
-            C[k, 1] = sign * rx
-            if n == 3:
-                C[k, 2] = sign
+    W = np.ascontiguousarray(wrench_matrix_nd(robot, poses), dtype=np.float64)  # PoseError on an exit point
+    bc = base_constraints(robot, poses)
+    slip = np.array([kind == "slip" for kind in bc.kind], dtype=np.bool_)
+    C = np.ascontiguousarray(bc.normals, dtype=np.float64)
+    d = np.ascontiguousarray(bc.offsets, dtype=np.float64)
+    return W, C, d, bc.base.astype(np.int64), slip
 
 
 @numba.njit(cache=True)
@@ -301,39 +172,16 @@ def _nonempty(A, b, scale, tol):
 
 
 @numba.njit(cache=True)
-def _pose_status(
-    pose,
-    kind,
-    dim,
-    n,
-    exits,
-    attach,
-    t_min,
-    t_max,
-    cable_base,
-    row_type,
-    row_base,
-    row_slip,
-    row_vec,
-    row_point,
-    row_offset,
-    required,
-    tol,
-    has_friction,
-):
-    q = exits.shape[0]
-    K = row_type.shape[0]
-    W = np.zeros((n, q))
-    if not _wrench_matrix(kind, dim, pose, exits, attach, W):
-        return -2
+def _pose_status(W, C, row_base, row_slip, row_offset, t_min, t_max, cable_base, required, tol, has_friction):
+    """Status code of one pose from its wrench matrix ``W`` (n, q) and base rows ``C w_j ≤ d``."""
+    n, q = W.shape
+    K = row_base.shape[0]
     U, s, Vt = np.linalg.svd(W)
     rank = 0
     for i in range(s.shape[0]):
         if s[i] > 1e-10 * max(s[0], 1e-300):
             rank += 1
     k = q - rank
-    C = np.zeros((K, n))
-    _rows(dim, n, pose, row_type, row_vec, row_point, C)
     # Base rows in tension coordinates: D[k, s] = C[k] · W[:, s] for the cables of the row's base.
     D = np.zeros((K, q))
     dscale = np.zeros(K)
@@ -430,44 +278,18 @@ def _pose_status(
 
 
 @numba.njit(parallel=True, cache=True)
-def _status_kernel(
-    poses,
-    kind,
-    dim,
-    n,
-    exits,
-    attach,
-    t_min,
-    t_max,
-    cable_base,
-    row_type,
-    row_base,
-    row_slip,
-    row_vec,
-    row_point,
-    row_offset,
-    required,
-    tol,
-    has_friction,
-):
-    out = np.empty(poses.shape[0], dtype=np.int8)
-    for i in numba.prange(poses.shape[0]):
+def _status_kernel(W_all, C_all, d_all, row_base, row_slip, t_min, t_max, cable_base, required, tol, has_friction):
+    out = np.empty(W_all.shape[0], dtype=np.int8)
+    for i in numba.prange(W_all.shape[0]):
         out[i] = _pose_status(
-            poses[i],
-            kind,
-            dim,
-            n,
-            exits,
-            attach,
+            np.ascontiguousarray(W_all[i]),
+            C_all[i],
+            row_base,
+            row_slip,
+            d_all[i],
             t_min,
             t_max,
             cable_base,
-            row_type,
-            row_base,
-            row_slip,
-            row_vec,
-            row_point,
-            row_offset,
             required,
             tol,
             has_friction,
@@ -482,6 +304,8 @@ def feasibility_status(robot: Robot | PackedRobotND, poses, *, robot_for_lp: Rob
     ----------
     robot : Robot or PackedRobotND
     poses : array_like, shape (N, pose_dim)
+    robot_for_lp : Robot, optional
+        Ignored (a `PackedRobotND` holds its robot); kept so that earlier calls still work.
 
     Raises
     ------
@@ -496,39 +320,29 @@ def feasibility_status(robot: Robot | PackedRobotND, poses, *, robot_for_lp: Rob
     >>> [mcdpr.Status(c).label for c in codes]
     ['feasible', 'infeasible']
     """
-    source = robot if isinstance(robot, Robot) else robot_for_lp
     packed = pack_robot_nd(robot) if isinstance(robot, Robot) else robot
-    if isinstance(robot, Robot):
-        poses, _ = as_pose_array(robot, poses)
-    poses = np.ascontiguousarray(poses, dtype=np.float64)
-    out = _status_kernel(
-        poses,
-        packed.kind,
-        packed.dim,
-        packed.n,
-        packed.exits,
-        packed.attach,
-        packed.t_min,
-        packed.t_max,
-        packed.cable_base,
-        packed.row_type,
-        packed.row_base,
-        packed.row_slip,
-        packed.row_vec,
-        packed.row_point,
-        packed.row_offset,
-        packed.required,
-        packed.tolerance,
-        packed.has_friction,
-    )
-    if (out == -2).any():
-        from mcdpr.statics.platform import cable_directions
-
-        cable_directions(source, poses[out == -2])  # raises the PoseError naming the cable
+    source = packed.robot
+    P, _ = as_pose_array(source, poses)
+    out = np.empty(len(P), dtype=np.int8)
+    for start in range(0, len(P), _CHUNK):
+        chunk = P[start : start + _CHUNK]
+        W, C, d, row_base, slip = _batch_statics(source, chunk)
+        out[start : start + len(chunk)] = _status_kernel(
+            W,
+            C,
+            d,
+            row_base,
+            slip,
+            packed.t_min,
+            packed.t_max,
+            packed.cable_base,
+            packed.required,
+            packed.tolerance,
+            packed.has_friction,
+        )
+    poses = P
     undecided = np.flatnonzero(out == -1)
     if len(undecided):
-        if source is None:
-            raise ValueError("poses with more than 4 redundant cables need the Robot for the LP fallback")
         out[undecided] = _status_by_lp(source, poses[undecided])
     return out
 
@@ -712,57 +526,98 @@ def _popcount(x):
 
 
 @numba.njit(cache=True)
-def _base_vertices(A, b, q_j, m_j, cable, tol, out, masks):
-    """Vertices of {x ∈ R^{q_j} : A[:m_j] x ≤ b[:m_j]} (rows of unit norm) into ``out``, with the
-    bit mask of the rows active at each (``cable[l]``: the cable of a bound row, -1 for a cut
-    row; the two bounds of one cable are never active together). Returns the count."""
+def _next_combination(idx, r, n):
+    """Advance idx[:r] to the next r-subset of range(n) in lexicographic order; False at the end."""
+    i = r - 1
+    while i >= 0 and idx[i] == n - r + i:
+        i -= 1
+    if i < 0:
+        return False
+    idx[i] += 1
+    for j in range(i + 1, r):
+        idx[j] = idx[j - 1] + 1
+    return True
+
+
+@numba.njit(cache=True)
+def _base_vertices(A, b, q_j, m_j, tol, out, masks):
+    """Vertices of a clipped box ``{x ∈ R^{q_j} : A[:m_j] x ≤ b[:m_j]}`` (rows: the q_j upper
+    bounds, the q_j lower bounds, then cut rows of unit norm) into ``out``, with the bit mask of
+    the rows active at each; returns the count. A vertex has r cut rows active and q_j − r cables
+    at a bound: for every such choice the r free tensions solve an r × r system."""
+    c = m_j - 2 * q_j
     count = 0
-    idx = np.empty(q_j, dtype=np.int64)
+    x = np.empty(q_j)
+    cuts = np.empty(q_j, dtype=np.int64)
+    free = np.empty(q_j, dtype=np.int64)
+    is_free = np.zeros(q_j, dtype=np.bool_)
     M = np.empty((q_j, q_j))
     rhs = np.empty(q_j)
-    x = np.empty(q_j)
-    d = 0
-    idx[0] = -1
-    while d >= 0:
-        idx[d] += 1
-        if idx[d] > m_j - (q_j - d):
-            d -= 1
-            continue
-        ok = True
-        cd = cable[idx[d]]
-        if cd >= 0:
-            for e in range(d):
-                if cable[idx[e]] == cd:
-                    ok = False
+    xf = np.empty(q_j)
+    for r in range(min(c, q_j) + 1):
+        for i in range(r):
+            cuts[i] = i
+        while True:
+            for i in range(r):
+                free[i] = i
+            while True:
+                for i in range(q_j):
+                    is_free[i] = False
+                for i in range(r):
+                    is_free[free[i]] = True
+                nfixed = q_j - r
+                for bits in range(1 << nfixed):
+                    f = 0
+                    for s_ in range(q_j):
+                        if not is_free[s_]:
+                            x[s_] = b[s_] if (bits >> f) & 1 else -b[q_j + s_]
+                            f += 1
+                    ok = True
+                    if r > 0:
+                        for a in range(r):
+                            row = 2 * q_j + cuts[a]
+                            acc = b[row]
+                            for s_ in range(q_j):
+                                if not is_free[s_]:
+                                    acc -= A[row, s_] * x[s_]
+                            rhs[a] = acc
+                            for c2 in range(r):
+                                M[a, c2] = A[row, free[c2]]
+                        if not _solve_small(M, rhs, xf, r):
+                            ok = False
+                        else:
+                            for c2 in range(r):
+                                s_ = free[c2]
+                                if xf[c2] > b[s_] + tol or xf[c2] < -b[q_j + s_] - tol:
+                                    ok = False
+                                    break
+                                x[s_] = xf[c2]
+                    if not ok:
+                        continue
+                    mask = 0
+                    for s_ in range(q_j):
+                        if x[s_] >= b[s_] - 10.0 * tol:
+                            mask |= 1 << s_
+                        if x[s_] <= -b[q_j + s_] + 10.0 * tol:
+                            mask |= 1 << (q_j + s_)
+                    for row in range(2 * q_j, m_j):
+                        acc = -b[row]
+                        for s_ in range(q_j):
+                            acc += A[row, s_] * x[s_]
+                        if acc > tol:
+                            ok = False
+                            break
+                        if acc >= -10.0 * tol:
+                            mask |= 1 << row
+                    if ok:
+                        for s_ in range(q_j):
+                            out[count, s_] = x[s_]
+                        masks[count] = mask
+                        count += 1
+                if r == 0 or not _next_combination(free, r, q_j):
                     break
-        if not ok:
-            continue
-        if d < q_j - 1:
-            d += 1
-            idx[d] = idx[d - 1]
-            continue
-        for r in range(q_j):
-            for c in range(q_j):
-                M[r, c] = A[idx[r], c]
-            rhs[r] = b[idx[r]]
-        if not _solve_small(M, rhs, x, q_j):
-            continue
-        mask = 0
-        inside = True
-        for i in range(m_j):
-            acc = -b[i]
-            for c in range(q_j):
-                acc += A[i, c] * x[c]
-            if acc > tol:
-                inside = False
+            if r == 0 or not _next_combination(cuts, r, c):
                 break
-            if acc >= -10.0 * tol:
-                mask |= 1 << i
-        if inside:
-            for c in range(q_j):
-                out[count, c] = x[c]
-            masks[count] = mask
-            count += 1
     return count
 
 
@@ -1035,7 +890,7 @@ def _mode_margin(
             continue
         local = np.empty((vcap, qj))
         lmask = np.empty(vcap, dtype=np.int64)
-        cnt = _base_vertices(A[:, :qj], b, qj, mj, cab[j], tol, local, lmask)
+        cnt = _base_vertices(A[:, :qj], b, qj, mj, tol, local, lmask)
         if cnt == 0:
             return -np.inf, _ROUTE_FAST, True
         alive = 0
@@ -1447,8 +1302,7 @@ def margins_nd(robot: Robot, poses, *, _face_ranks: bool = False) -> MarginsND:
     """
     from mcdpr.sets.general import compute_wrench_set_nd
     from mcdpr.sets.wrench_set import capacity_margin
-    from mcdpr.statics.constraints import base_constraints
-    from mcdpr.statics.platform import wrench_matrix_nd, wrench_scale
+    from mcdpr.statics.platform import wrench_scale
 
     P, _ = as_pose_array(robot, poses)
     scale = wrench_scale(robot)
@@ -1460,14 +1314,12 @@ def margins_nd(robot: Robot, poses, *, _face_ranks: bool = False) -> MarginsND:
     tol = RELATIVE_TOLERANCE * robot.force_scale
     for start in range(0, len(P), _CHUNK):
         chunk = P[start : start + _CHUNK]
-        W = np.ascontiguousarray(wrench_matrix_nd(robot, chunk), dtype=np.float64)  # PoseError on an exit point
-        bc = base_constraints(robot, chunk)
-        slip = np.array([kind == "slip" for kind in bc.kind], dtype=np.bool_)
+        W, C, d, row_base, slip = _batch_statics(robot, chunk)
         out[start : start + len(chunk)], codes[start : start + len(chunk)] = _margins_kernel(
             W,
-            np.ascontiguousarray(bc.normals, dtype=np.float64),
-            np.ascontiguousarray(bc.offsets, dtype=np.float64),
-            bc.base.astype(np.int64),
+            C,
+            d,
+            row_base,
             slip,
             scale,
             t_min.astype(np.float64),
