@@ -139,12 +139,12 @@ def main(argv=None):
                 break
     except OSError:
         pass
-    import pycapacity
+    from importlib.metadata import version
 
     header = (
         f"Measured by `.venv/bin/python benchmarks/bench_nd.py{' --quick' if args.quick else ''}` on "
         f"{date.today().isoformat()}: {cpu}, {os.cpu_count()} cores, numba {numba.__version__} "
-        f"({numba.get_num_threads()} threads), numpy {np.__version__}, pycapacity {pycapacity.__version__}. "
+        f"({numba.get_num_threads()} threads), numpy {np.__version__}, pycapacity {version('pycapacity')}. "
         f"The machine was shared: load average {load_before} (1, 5, 15 min) before the run and {load_after} "
         f"after it, on 2 cores, so absolute rates are lower than on an idle machine; the ratios are measured "
         f"in one run on the same poses. Times are the best of {repeats} runs (pycapacity: of "
