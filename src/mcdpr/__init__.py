@@ -19,6 +19,7 @@ _PUBLIC = {
     "status": ("Status",),
     "model.robot": ("Base", "Cable", "Obstacle", "Robot", "inertial_wrenches"),
     "model.file": ("example_path", "load_robot", "robot_from_dict", "robot_json_schema", "robot_mapping_from_text"),
+    "model.placement": ("move_bases", "placement_coordinates", "placement_ranges"),
     "statics.planar": (
         "is_stable",
         "tipping_constraints",
@@ -44,6 +45,7 @@ _PUBLIC = {
         "compute_volume_map",
         "compute_workspace",
     ),
+    "analysis.placement": ("PlacementEvaluation", "evaluate_placements"),
     "analysis.trajectory": ("TrajectoryAnalysis", "analyse_trajectory", "path_accelerations"),
     "analysis.tension_distribution": ("TensionDistribution", "contact_forces", "distribute_tensions"),
     "sim.mujoco": ("PoseSimulation", "TrajectorySimulation", "build_mjcf", "simulate_poses", "simulate_trajectory"),

@@ -40,6 +40,15 @@ def cmd_check(args) -> int:
     for base in robot.bases:
         kind = "fixed" if base.fixed else f"mobile, {base.mass:g} kg, CoG {base.center_of_mass.tolist()}"
         print(f"    {base.name} ({kind}); contacts {base.contacts.tolist()}")
+        if base.placement is not None:
+            from mcdpr.model.placement import PLACEMENT_COORDINATES
+
+            units = {"x": "m", "y": "m", "yaw": "rad"}
+            ranges = ", ".join(
+                f"{name} in [{lo:g}, {hi:g}] {units[name]}"
+                for name, (lo, hi) in zip(PLACEMENT_COORDINATES[robot.dim], base.placement, strict=True)
+            )
+            print(f"      placement: {ranges}")
         for c in base.cables:
             print(f"      {c.name}: exit point {c.exit_point.tolist()}, tension [{c.t_min:g}, {c.t_max:g}] N")
     return 0

@@ -36,7 +36,7 @@ import numpy as np
 
 from mcdpr.model.robot import Robot
 from mcdpr.sets.planar import RELATIVE_TOLERANCE
-from mcdpr.statics.planar import CONTACT_TOLERANCE, EXIT_POINT_TOLERANCE, weight_moments
+from mcdpr.statics.planar import CONTACT_TOLERANCE, EXIT_POINT_TOLERANCE, weight_moments, weight_moments_of
 
 
 @dataclass(frozen=True)
@@ -51,6 +51,8 @@ class PackedRobot:
     left: np.ndarray  # (p, 2) left contact
     right: np.ndarray  # (p, 2) right contact
     weight_moment: np.ndarray  # (p, 2) G about the left and right contacts
+    com: np.ndarray  # (p, 2) centre of gravity
+    weight: np.ndarray  # (p,) m_j g
     required: np.ndarray  # (m, 2) vertices of R
     tolerance: float
     max_cables: int
@@ -68,6 +70,8 @@ def pack_robot(robot: Robot) -> PackedRobot:
         left=np.array([b.left_contact for b in robot.bases], dtype=np.float64),
         right=np.array([b.right_contact for b in robot.bases], dtype=np.float64),
         weight_moment=weight_moments(robot),
+        com=np.array([b.center_of_mass for b in robot.bases], dtype=np.float64),
+        weight=np.array([b.mass * robot.gravity for b in robot.bases], dtype=np.float64),
         required=np.ascontiguousarray(robot.required_wrench_set, dtype=np.float64),
         tolerance=RELATIVE_TOLERANCE * robot.force_scale,
         max_cables=max(max(counts), 1),
@@ -161,10 +165,11 @@ def _sort_by_key(key, order, spare, runs, m):
 
 
 @numba.njit(inline="always", **_JIT)
-def _support(polys, nv, ex, ey):
-    """Support value of the Minkowski sum of the polygons in direction (ex, ey)."""
+def _support(polys, nv, sl, ex, ey):
+    """Support value of the Minkowski sum of the polygons ``polys[sl]`` in direction (ex, ey)."""
     h = 0.0
-    for j in range(nv.shape[0]):
+    for jj in range(sl.shape[0]):
+        j = sl[jj]
         best = -math.inf
         for i in range(nv[j]):
             best = max(best, ex * polys[j, i, 0] + ey * polys[j, i, 1])
@@ -173,23 +178,23 @@ def _support(polys, nv, ex, ey):
 
 
 @numba.njit(**_JIT)
-def _flat_margin(polys, nv, required, tol, have_dir, e0x, e0y):
-    """The margin when the sum of the polygons is a point or a segment (with normal ``e0``):
+def _flat_margin(polys, nv, sl, required, tol, have_dir, e0x, e0y):
+    """The margin when the sum of the polygons ``polys[sl]`` is a point or a segment (with normal ``e0``):
     minus the Euclidean distance of the farthest vertex of R, 0 within ``tol``."""
     if have_dir:
         tx, ty = -e0y, e0x
-        hn = _support(polys, nv, e0x, e0y)
-        hi = _support(polys, nv, tx, ty)
-        lo = -_support(polys, nv, -tx, -ty)
+        hn = _support(polys, nv, sl, e0x, e0y)
+        hi = _support(polys, nv, sl, tx, ty)
+        lo = -_support(polys, nv, sl, -tx, -ty)
     else:
         # A point: the sum of one vertex of each summand, seen along the axes.
         e0x, e0y = 0.0, 1.0
         tx, ty = 1.0, 0.0
         hn = 0.0
         hi = 0.0
-        for j in range(nv.shape[0]):
-            hi += polys[j, 0, 0]
-            hn += polys[j, 0, 1]
+        for jj in range(sl.shape[0]):
+            hi += polys[sl[jj], 0, 0]
+            hn += polys[sl[jj], 0, 1]
         lo = hi
     worst = 0.0
     for r in range(required.shape[0]):
@@ -337,11 +342,13 @@ def _walk_margin(sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, re
 
 
 @numba.njit(inline="always", **_JIT)
-def _zonotope_margin(sx, sy, count, gx, gy, m, enx, eny, eok, required, tol):
-    """`_direct_margin` for a sum of zonotopes (A_1), from their generators: with ``(sx, sy)`` the
-    sum of the lowest vertices and every generator in the upper half-plane, the support value is
-    ``h(e) = e · s + Σ_g max(0, e · g)`` and the width across ``e`` is ``Σ_g |e · g|``: one dot
-    product per cable instead of one per vertex."""
+def _zonotope_margin(sl, corner, count, gx, gy, gn, gok, z_hp, z_hm, z_w, required, tol):
+    """`_direct_margin` for a sum of zonotopes (A_1), from their generators. With every generator
+    in the upper half-plane and ``c_j`` the lowest vertex of ``Z_j``, the support value in a
+    cable's normal ``±n`` is ``h(±n) = Σ_j (±n · c_j + Σ_g max(0, ±n · g))`` and the width across
+    it ``Σ_g |n · g|``: one dot product per cable for both facets. The terms of the cable's own
+    base (``z_hp``, ``z_hm``, ``z_w``, from `_slot_zonotope`) do not depend on the placement."""
+    p = sl.shape[0]
     thinnest = math.inf
     wx = 0.0
     wy = 0.0
@@ -350,26 +357,41 @@ def _zonotope_margin(sx, sy, count, gx, gy, m, enx, eny, eok, required, tol):
     full = False
     e0x = 0.0
     e0y = 0.0
-    for s in range(m):
-        if eok[s]:
-            ex = enx[s]
-            ey = eny[s]
+    for jj0 in range(p):
+        s0 = sl[jj0]
+        for i0 in range(count[s0]):
+            if not gok[s0, i0]:
+                continue
+            ex = gn[s0, i0, 0]
+            ey = gn[s0, i0, 1]
+            hp = z_hp[s0, i0]
+            hm = z_hm[s0, i0]
+            width = z_w[s0, i0]
+            for jj in range(p):
+                if jj == jj0:
+                    continue
+                s = sl[jj]
+                c = ex * corner[s, 0] + ey * corner[s, 1]
+                hp += c
+                hm -= c
+                for i in range(count[s]):
+                    v = ex * gx[s, i] + ey * gy[s, i]
+                    if v > 0.0:
+                        hp += v
+                        width += v
+                    else:
+                        hm -= v
+                        width -= v
             if not have_dir:
                 have_dir = True
                 e0x, e0y = ex, ey
             elif not full and abs(ex * e0y - ey * e0x) > 1e-12:
                 full = True
-            h = ex * sx + ey * sy
-            width = 0.0
-            for j in range(count.shape[0]):
-                for i in range(count[j]):
-                    v = ex * gx[j, i] + ey * gy[j, i]
-                    h += max(0.0, v)
-                    width += abs(v)
             if width < thinnest:
                 thinnest, wx, wy = width, ex, ey
             for r in range(required.shape[0]):
-                best = min(best, h - (ex * required[r, 0] + ey * required[r, 1]))
+                er = ex * required[r, 0] + ey * required[r, 1]
+                best = min(best, hp - er, hm + er)
     if full and thinnest <= tol:
         full, e0x, e0y = False, wx, wy
     return best, full, have_dir, e0x, e0y
@@ -450,10 +472,145 @@ def _direct_margin(polys, nv, required, tol):
     return best, full, have_dir, e0x, e0y
 
 
+@numba.njit(inline="always", **_JIT)
+def _slot_zonotope(
+    s,
+    px,
+    py,
+    exit_tol,
+    exits,
+    t_min,
+    t_max,
+    cable_start,
+    mobile,
+    slot_base,
+    slot_shift,
+    slot_left,
+    slot_right,
+    slot_G,
+    tol,
+    corner,
+    gx,
+    gy,
+    gn,
+    gkey,
+    gok,
+    count,
+    z_hp,
+    z_hm,
+    z_w,
+    s_ok,
+    s_clipped,
+):
+    """Stage 1 for slot ``s`` (a base at one of its offsets) at the pose ``(px, py)``: the zonotope
+    ``Z_j = W_j([t_min, t_max])`` (its lowest vertex and its generators ``(t_max − t_min) u``
+    turned into the upper half-plane, sorted by angle, with unit normals), its own terms of the
+    support values in its cables' normals, whether the pose is on an exit point, and whether a
+    tipping line of the base cuts ``Z_j``.
+
+    The slot tables written are ``corner`` … ``count`` (the zonotope), ``z_hp``, ``z_hm``, ``z_w``
+    (its own support values and widths in its cables' normals), ``s_ok`` and ``s_clipped``."""
+    j = slot_base[s]
+    shift = slot_shift[s]
+    cx = 0.0
+    cy = 0.0
+    k = 0
+    ok = True
+    for c in range(cable_start[j], cable_start[j + 1]):
+        dx = (exits[c, 0] + shift) - px
+        dy = exits[c, 1] - py
+        d2 = dx * dx + dy * dy
+        # hypot is slower; it is needed only where the squares overflow or underflow.
+        length = math.sqrt(d2) if 1e-300 < d2 < 1e300 else math.hypot(dx, dy)
+        if length <= exit_tol:
+            ok = False
+            length = 1.0
+        ux = dx / length
+        uy = dy / length
+        cx += t_min[c] * ux
+        cy += t_min[c] * uy
+        dt = t_max[c] - t_min[c]
+        if dt <= 0.0:
+            continue
+        if uy < 0.0 or (uy == 0.0 and ux < 0.0):
+            cx += dt * ux
+            cy += dt * uy
+            ux = -ux
+            uy = -uy
+        kk = 1.0 - ux / (abs(ux) + abs(uy))
+        i = k
+        while i > 0 and gkey[s, i - 1] > kk:
+            gx[s, i] = gx[s, i - 1]
+            gy[s, i] = gy[s, i - 1]
+            gn[s, i, 0] = gn[s, i - 1, 0]
+            gn[s, i, 1] = gn[s, i - 1, 1]
+            gkey[s, i] = gkey[s, i - 1]
+            gok[s, i] = gok[s, i - 1]
+            i -= 1
+        gx[s, i] = dt * ux
+        gy[s, i] = dt * uy
+        gn[s, i, 0] = uy
+        gn[s, i, 1] = -ux
+        gkey[s, i] = kk
+        gok[s, i] = dt > tol
+        k += 1
+    corner[s, 0] = cx
+    corner[s, 1] = cy
+    count[s] = k
+    s_ok[s] = ok
+    for i0 in range(k):
+        ex = gn[s, i0, 0]
+        ey = gn[s, i0, 1]
+        c = ex * cx + ey * cy
+        hp = c
+        hm = -c
+        width = 0.0
+        for i in range(k):
+            v = ex * gx[s, i] + ey * gy[s, i]
+            if v > 0.0:
+                hp += v
+                width += v
+            else:
+                hm -= v
+                width -= v
+        z_hp[s, i0] = hp
+        z_hm[s, i0] = hm
+        z_w[s, i0] = width
+    # Does a tipping line cut the zonotope? Right contact: (p - c_r) x f_j <= G_r, that is
+    # a · f <= b with a = (-(p - c_r)_y, (p - c_r)_x), b = G_r; left: a and b negated, G_l.
+    clipped = False
+    if mobile[j]:
+        for side in range(2):
+            sign = 1.0 if side == 0 else -1.0
+            qx = slot_right[s, 0] if side == 0 else slot_left[s, 0]
+            qy = slot_right[s, 1] if side == 0 else slot_left[s, 1]
+            ax, ay = _tipping_normal(px, py, qx, qy, sign)
+            h = ax * cx + ay * cy
+            for i in range(k):
+                h += max(0.0, ax * gx[s, i] + ay * gy[s, i])
+            clipped = clipped or h > sign * slot_G[s, 1 - side]
+    s_clipped[s] = clipped
+
+
+@numba.njit(inline="always", **_JIT)
+def _base_polygon(j, s, px, py, slot_left, slot_right, slot_G, corner, gx, gy, count, polys, nv, scratch):
+    """Stage 1b: ``F_j = Z_j ∩ H_rj ∩ H_lj`` of a mobile base j in slot ``s`` as the polygon
+    ``polys[j, :nv[j]]``, from ``Z_j`` (``corner[j]``, ``gx[j]``, ``gy[j]``, ``count[j]``)."""
+    _zonotope_polygon(j, count[j], corner, gx, gy, polys, nv)
+    n = nv[j]
+    ax, ay = _tipping_normal(px, py, slot_right[s, 0], slot_right[s, 1], 1.0)
+    n = _clip(polys, j, n, ax, ay, slot_G[s, 1], scratch)
+    ax, ay = _tipping_normal(px, py, slot_left[s, 0], slot_left[s, 1], -1.0)
+    n = _clip(polys, j, n, ax, ay, -slot_G[s, 0], scratch)
+    nv[j] = n
+
+
 @numba.njit(**_JIT)
-def _margins_chunk(
-    lo,
-    hi,
+def _margins_block(
+    q0,
+    q1,
+    k0,
+    k1,
     poses,
     exit_tol,
     exits,
@@ -461,9 +618,12 @@ def _margins_chunk(
     t_max,
     cable_start,
     mobile,
-    left,
-    right,
-    G,
+    slot_base,
+    slot_shift,
+    slot_left,
+    slot_right,
+    slot_G,
+    slot_of,
     required,
     tol,
     max_cables,
@@ -472,20 +632,48 @@ def _margins_chunk(
     cable_margin,
     defined,
 ):
-    """Margins of ``poses[lo:hi]``, one pose after the other, sharing scratch buffers."""
+    """Margins of ``poses[q0:q1]`` in the placements ``k0:k1``, sharing scratch buffers.
+
+    A placement ``k`` puts base ``j`` in the slot ``slot_of[k, j]``: the base's geometry at one of
+    its offsets (``slot_shift``: the shift along x of its exit points; ``slot_left``,
+    ``slot_right``, ``slot_G``: its moved contacts and their weight moments). Everything that
+    depends on one base only (its zonotope, its tipping lines, its clipped polygon F_j, their own
+    support values) is computed once per pose and slot, on first use; what couples the bases (the
+    Minkowski sum and its margins) once per pose and placement.
+    """
     p = mobile.shape[0]
+    S = slot_base.shape[0]
     max_vertices = 2 * max_cables + 4
     edges = p * max_vertices
-    corner = np.empty((p, 2))
-    gx = np.empty((p, max_cables))
-    gy = np.empty((p, max_cables))
-    gn = np.empty((p, max_cables, 2))
-    gkey = np.empty((p, max_cables))
-    gok = np.empty((p, max_cables), dtype=np.bool_)
-    count = np.empty(p, dtype=np.int64)
-    polys = np.empty((p, max_vertices, 2))
-    nv = np.empty(p, dtype=np.int64)
+    # Per slot (stage 1).
+    corner = np.empty((S, 2))
+    gx = np.empty((S, max_cables))
+    gy = np.empty((S, max_cables))
+    gn = np.empty((S, max_cables, 2))
+    gkey = np.empty((S, max_cables))
+    gok = np.empty((S, max_cables), dtype=np.bool_)
+    count = np.empty(S, dtype=np.int64)
+    z_hp = np.empty((S, max_cables))
+    z_hm = np.empty((S, max_cables))
+    z_w = np.empty((S, max_cables))
+    s_ok = np.empty(S, dtype=np.bool_)
+    s_clipped = np.empty(S, dtype=np.bool_)
+    polys = np.empty((S, max_vertices, 2))
+    nv = np.empty(S, dtype=np.int64)
+    z_polys = np.empty((S, max_vertices, 2))
+    z_nv = np.empty(S, dtype=np.int64)
+    stamp = np.full(S, -1, dtype=np.int64)
+    pstamp = np.full(S, -1, dtype=np.int64)
     scratch = np.empty((max_vertices, 2))
+    # Per placement (stage 2).
+    sl = np.empty(p, dtype=np.int64)
+    ident = np.arange(p)
+    cj = np.empty((p, 2))
+    kj = np.empty(p, dtype=np.int64)
+    gxj = np.empty((p, max_cables))
+    gyj = np.empty((p, max_cables))
+    pj = np.empty((p, max_vertices, 2))
+    nvj = np.empty(p, dtype=np.int64)
     edx = np.empty(edges)
     edy = np.empty(edges)
     enx = np.empty(edges)
@@ -495,133 +683,130 @@ def _margins_chunk(
     order = np.empty(edges, dtype=np.int64)
     spare = np.empty(edges, dtype=np.int64)
     runs = np.empty(edges + 1, dtype=np.int64)
-    for q in range(lo, hi):
+    for q in range(q0, q1):
         px = poses[q, 0]
         py = poses[q, 1]
-        # 1. Each base's zonotope Z_j = W_j([t_min, t_max]): its lowest vertex and its generators
-        #    (t_max - t_min) u turned into the upper half-plane, sorted by angle, with unit normals.
-        ok = True
-        for j in range(p):
-            cx = 0.0
-            cy = 0.0
-            k = 0
-            for s in range(cable_start[j], cable_start[j + 1]):
-                dx = exits[s, 0] - px
-                dy = exits[s, 1] - py
-                d2 = dx * dx + dy * dy
-                # hypot is slower; it is needed only where the squares overflow or underflow.
-                length = math.sqrt(d2) if 1e-300 < d2 < 1e300 else math.hypot(dx, dy)
-                if length <= exit_tol:
-                    ok = False
-                    length = 1.0
-                ux = dx / length
-                uy = dy / length
-                cx += t_min[s] * ux
-                cy += t_min[s] * uy
-                dt = t_max[s] - t_min[s]
-                if dt <= 0.0:
-                    continue
-                if uy < 0.0 or (uy == 0.0 and ux < 0.0):
-                    cx += dt * ux
-                    cy += dt * uy
-                    ux = -ux
-                    uy = -uy
-                kk = 1.0 - ux / (abs(ux) + abs(uy))
-                i = k
-                while i > 0 and gkey[j, i - 1] > kk:
-                    gx[j, i] = gx[j, i - 1]
-                    gy[j, i] = gy[j, i - 1]
-                    gn[j, i, 0] = gn[j, i - 1, 0]
-                    gn[j, i, 1] = gn[j, i - 1, 1]
-                    gkey[j, i] = gkey[j, i - 1]
-                    gok[j, i] = gok[j, i - 1]
-                    i -= 1
-                gx[j, i] = dt * ux
-                gy[j, i] = dt * uy
-                gn[j, i, 0] = uy
-                gn[j, i, 1] = -ux
-                gkey[j, i] = kk
-                gok[j, i] = dt > tol
-                k += 1
-            corner[j, 0] = cx
-            corner[j, 1] = cy
-            count[j] = k
-        defined[q] = ok
-        if not ok:
-            margin[q] = -math.inf
-            cable_margin[q] = -math.inf
-            continue
-        # 2. A_1 = Z_1 ⊕ … ⊕ Z_p.
-        m = 0
-        sx = 0.0
-        sy = 0.0
-        for j in range(p):
-            sx += corner[j, 0]
-            sy += corner[j, 1]
-            m = _add_zonotope_edges(j, count[j], gx, gy, gn, gkey, gok, edx, edy, enx, eny, eok, key, order, m)
-        if direct:
-            value, full, have_dir, e0x, e0y = _zonotope_margin(sx, sy, count, gx, gy, m, enx, eny, eok, required, tol)
-        else:
-            value, full, have_dir, e0x, e0y = _walk_margin(
-                sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required, tol
-            )
-        if not full:
+        for kp in range(k0, k1):
+            # 1. Each base's zonotope (from its slot, computed on first use at this pose).
+            ok = True
+            clipped = False
             for j in range(p):
-                _zonotope_polygon(j, count[j], corner, gx, gy, polys, nv)
-            value = _flat_margin(polys, nv, required, tol, have_dir, e0x, e0y)
-        cable_margin[q] = value
-        # 3. Does a tipping line cut a zonotope? Right contact: (p - c_r) x f_j <= G_r, that is
-        #    a · f <= b with a = (-(p - c_r)_y, (p - c_r)_x), b = G_r; left: a and b negated, G_l.
-        clipped = False
-        for j in range(p):
-            if not mobile[j]:
+                s = slot_of[kp, j]
+                sl[j] = s
+                if stamp[s] != q:
+                    stamp[s] = q
+                    _slot_zonotope(
+                        s,
+                        px,
+                        py,
+                        exit_tol,
+                        exits,
+                        t_min,
+                        t_max,
+                        cable_start,
+                        mobile,
+                        slot_base,
+                        slot_shift,
+                        slot_left,
+                        slot_right,
+                        slot_G,
+                        tol,
+                        corner,
+                        gx,
+                        gy,
+                        gn,
+                        gkey,
+                        gok,
+                        count,
+                        z_hp,
+                        z_hm,
+                        z_w,
+                        s_ok,
+                        s_clipped,
+                    )
+                ok = ok and s_ok[s]
+                clipped = clipped or s_clipped[s]
+            defined[q, kp] = ok
+            if not ok:
+                margin[q, kp] = -math.inf
+                cable_margin[q, kp] = -math.inf
                 continue
-            for side in range(2):
-                sign = 1.0 if side == 0 else -1.0
-                cx = right[j, 0] if side == 0 else left[j, 0]
-                cy = right[j, 1] if side == 0 else left[j, 1]
-                ax, ay = _tipping_normal(px, py, cx, cy, sign)
-                h = ax * corner[j, 0] + ay * corner[j, 1]
-                for i in range(count[j]):
-                    h += max(0.0, ax * gx[j, i] + ay * gy[j, i])
-                clipped = clipped or h > sign * G[j, 1 - side]
-        if not clipped:
-            # No tipping line cuts a zonotope: A_2 = A_1.
-            margin[q] = value
-            continue
-        # 4. A_2 = F_1 ⊕ … ⊕ F_p with F_j = Z_j ∩ H_rj ∩ H_lj.
-        m = 0
-        sx = 0.0
-        sy = 0.0
-        empty = False
-        for j in range(p):
-            _zonotope_polygon(j, count[j], corner, gx, gy, polys, nv)
-            n = nv[j]
-            if mobile[j]:
-                ax, ay = _tipping_normal(px, py, right[j, 0], right[j, 1], 1.0)
-                n = _clip(polys, j, n, ax, ay, G[j, 1], scratch)
-                ax, ay = _tipping_normal(px, py, left[j, 0], left[j, 1], -1.0)
-                n = _clip(polys, j, n, ax, ay, -G[j, 0], scratch)
-                nv[j] = n
-            if n == 0:
-                empty = True
-                break
-            if not direct:
-                vx, vy, m = _add_polygon_edges(polys, j, n, tol, edx, edy, enx, eny, eok, key, order, m)
-                sx += vx
-                sy += vy
-        if empty:
-            margin[q] = -math.inf
-            continue
-        if direct:
-            value, full, have_dir, e0x, e0y = _direct_margin(polys, nv, required, tol)
-        else:
-            value, full, have_dir, e0x, e0y = _walk_margin(
-                sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required, tol
-            )
-        if not full:
-            value = _flat_margin(polys, nv, required, tol, have_dir, e0x, e0y)
-        margin[q] = value
+            # 2. A_1 = Z_1 ⊕ … ⊕ Z_p.
+            if direct:
+                value, full, have_dir, e0x, e0y = _zonotope_margin(
+                    sl, corner, count, gx, gy, gn, gok, z_hp, z_hm, z_w, required, tol
+                )
+            else:
+                m = 0
+                sx = 0.0
+                sy = 0.0
+                for j in range(p):
+                    s = sl[j]
+                    sx += corner[s, 0]
+                    sy += corner[s, 1]
+                    m = _add_zonotope_edges(s, count[s], gx, gy, gn, gkey, gok, edx, edy, enx, eny, eok, key, order, m)
+                value, full, have_dir, e0x, e0y = _walk_margin(
+                    sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required, tol
+                )
+            if not full:
+                for j in range(p):
+                    _zonotope_polygon(sl[j], count[sl[j]], corner, gx, gy, z_polys, z_nv)
+                value = _flat_margin(z_polys, z_nv, sl, required, tol, have_dir, e0x, e0y)
+            cable_margin[q, kp] = value
+            if not clipped:
+                # 3. No tipping line cuts a zonotope: A_2 = A_1.
+                margin[q, kp] = value
+                continue
+            # 4. A_2 = F_1 ⊕ … ⊕ F_p with F_j = Z_j ∩ H_rj ∩ H_lj (each F_j kept in its slot).
+            empty = False
+            m = 0
+            sx = 0.0
+            sy = 0.0
+            for j in range(p):
+                s = sl[j]
+                if pstamp[s] != q:
+                    pstamp[s] = q
+                    k = count[s]
+                    cj[j, 0] = corner[s, 0]
+                    cj[j, 1] = corner[s, 1]
+                    for i in range(k):
+                        gxj[j, i] = gx[s, i]
+                        gyj[j, i] = gy[s, i]
+                    kj[j] = k
+                    if mobile[slot_base[s]]:
+                        _base_polygon(j, s, px, py, slot_left, slot_right, slot_G, cj, gxj, gyj, kj, pj, nvj, scratch)
+                    else:
+                        _zonotope_polygon(j, k, cj, gxj, gyj, pj, nvj)
+                    n = nvj[j]
+                    nv[s] = n
+                    for i in range(n):
+                        polys[s, i, 0] = pj[j, i, 0]
+                        polys[s, i, 1] = pj[j, i, 1]
+                else:
+                    n = nv[s]
+                    nvj[j] = n
+                    for i in range(n):
+                        pj[j, i, 0] = polys[s, i, 0]
+                        pj[j, i, 1] = polys[s, i, 1]
+                if n == 0:
+                    empty = True
+                    break
+                if not direct:
+                    vx, vy, m = _add_polygon_edges(pj, j, n, tol, edx, edy, enx, eny, eok, key, order, m)
+                    sx += vx
+                    sy += vy
+            if empty:
+                margin[q, kp] = -math.inf
+                continue
+            if direct:
+                value, full, have_dir, e0x, e0y = _direct_margin(pj, nvj, required, tol)
+            else:
+                value, full, have_dir, e0x, e0y = _walk_margin(
+                    sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, required, tol
+                )
+            if not full:
+                value = _flat_margin(pj, nvj, ident, required, tol, have_dir, e0x, e0y)
+            margin[q, kp] = value
 
 
 @numba.njit(parallel=True, **_JIT)
@@ -633,24 +818,34 @@ def _margins_kernel(
     t_max,
     cable_start,
     mobile,
-    left,
-    right,
-    G,
+    slot_base,
+    slot_shift,
+    slot_left,
+    slot_right,
+    slot_G,
+    slot_of,
     required,
     tol,
     max_cables,
     direct,
+    pose_chunk,
+    place_chunk,
     margin,
     cable_margin,
     defined,
 ):
     n = poses.shape[0]
-    chunk = 2048
-    n_chunks = (n + chunk - 1) // chunk
-    for c in numba.prange(n_chunks):
-        _margins_chunk(
-            c * chunk,
-            min(n, (c + 1) * chunk),
+    K = slot_of.shape[0]
+    n_pose = (n + pose_chunk - 1) // pose_chunk
+    n_place = (K + place_chunk - 1) // place_chunk
+    for c in numba.prange(n_pose * n_place):
+        a = c // n_place
+        b = c - a * n_place
+        _margins_block(
+            a * pose_chunk,
+            min(n, (a + 1) * pose_chunk),
+            b * place_chunk,
+            min(K, (b + 1) * place_chunk),
             poses,
             exit_tol,
             exits,
@@ -658,9 +853,12 @@ def _margins_kernel(
             t_max,
             cable_start,
             mobile,
-            left,
-            right,
-            G,
+            slot_base,
+            slot_shift,
+            slot_left,
+            slot_right,
+            slot_G,
+            slot_of,
             required,
             tol,
             max_cables,
@@ -686,16 +884,66 @@ def margins(
     Returns ``(margin, cable_margin, defined)``; ``defined`` is False (and both margins -inf) at
     poses within `EXIT_POINT_TOLERANCE` of a cable exit point, where no cable direction exists.
     ``support`` picks how the support values are computed (module docstring); both ways give the
-    same numbers, ``"auto"`` the faster one for the robot's size.
+    same numbers, ``"auto"`` the faster one for the robot's size. This is `placement_margins`
+    with one placement, the robot as it is.
+    """
+    packed = robot if isinstance(robot, PackedRobot) else pack_robot(robot)
+    margin, cable_margin, defined = placement_margins(packed, np.zeros((1, len(packed.mobile))), poses, support=support)
+    return margin[0], cable_margin[0], defined[0]
+
+
+def placement_margins(
+    robot: Robot | PackedRobot, shifts, poses: np.ndarray, *, support: SupportMethod = "auto"
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Capacity margins of ``A_2`` and ``A_1`` for K placements of the bases × N poses.
+
+    Placement ``k`` shifts base ``j`` by ``shifts[k, j]`` along x (m): its contacts, centre of
+    gravity and exit points move together, so its zonotope and its tipping lines change and its
+    weight moments do not (`mcdpr.model.placement`). The work that depends on one base only is
+    done once per pose and distinct shift of that base (a grid of placements shares it), the
+    Minkowski sum once per pose and placement.
+
+    Parameters
+    ----------
+    shifts : array_like, shape (K, p)
+    poses : ndarray, shape (N, 2), finite
+
+    Returns
+    -------
+    margin, cable_margin : ndarray, shape (K, N)
+        As `margins` gives for the robot moved by ``shifts[k]`` (the same numbers, bit for bit).
+    defined : ndarray of bool, shape (K, N)
+        False (both margins -inf) where the pose is on an exit point of the placed robot.
     """
     if support not in ("auto", "direct", "sorted"):
         raise ValueError(f"unknown support method {support!r}; expected 'auto', 'direct' or 'sorted'")
     packed = robot if isinstance(robot, PackedRobot) else pack_robot(robot)
     direct = len(packed.t_min) <= DIRECT_MAX_CABLES if support == "auto" else support == "direct"
     poses = np.ascontiguousarray(poses, dtype=np.float64)
-    margin = np.empty(len(poses))
-    cable_margin = np.empty(len(poses))
-    defined = np.empty(len(poses), dtype=np.bool_)
+    shifts = np.asarray(shifts, dtype=np.float64)
+    K, p = shifts.shape
+    # One slot per base and distinct shift: the base's moved contacts and weight moments.
+    slot_base, slot_shift, slot_of = [], [], np.empty((K, p), dtype=np.int64)
+    for j in range(p):
+        values, inverse = np.unique(shifts[:, j], return_inverse=True)
+        slot_of[:, j] = len(slot_base) + inverse.reshape(-1)
+        slot_base.extend([j] * len(values))
+        slot_shift.extend(values.tolist())
+    slot_base = np.array(slot_base, dtype=np.int64)
+    slot_shift = np.array(slot_shift, dtype=np.float64)
+    step = np.zeros((len(slot_base), 2))
+    step[:, 0] = slot_shift
+    slot_left = packed.left[slot_base] + step
+    slot_right = packed.right[slot_base] + step
+    slot_G = weight_moments_of(packed.weight[slot_base], packed.com[slot_base] + step, slot_left, slot_right)
+    n = len(poses)
+    margin = np.empty((n, K))
+    cable_margin = np.empty((n, K))
+    defined = np.empty((n, K), dtype=np.bool_)
+    # Blocks of about 2048 pose-placement pairs: whole pose chunks when K is small, placement
+    # chunks when K is large (so that a few task poses and many placements still use every core).
+    place_chunk = min(K, 256) if K else 1
+    pose_chunk = max(1, 2048 // place_chunk)
     _margins_kernel(
         poses,
         EXIT_POINT_TOLERANCE,
@@ -704,15 +952,20 @@ def margins(
         packed.t_max,
         packed.cable_start,
         packed.mobile,
-        packed.left,
-        packed.right,
-        packed.weight_moment,
+        slot_base,
+        slot_shift,
+        np.ascontiguousarray(slot_left),
+        np.ascontiguousarray(slot_right),
+        np.ascontiguousarray(slot_G),
+        slot_of,
         packed.required,
         packed.tolerance,
         packed.max_cables,
         direct,
+        pose_chunk,
+        place_chunk,
         margin,
         cable_margin,
         defined,
     )
-    return margin, cable_margin, defined
+    return margin.T, cable_margin.T, defined.T

@@ -178,6 +178,28 @@ class CableSpec(_Spec):
         return value
 
 
+Range = Annotated[list[FiniteFloat], Field(min_length=2, max_length=2)]
+
+
+class PlacementSpec(_Spec):
+    """Where a base may be moved as a rigid body: one ``[lo, hi]`` range per coordinate."""
+
+    x: Range | None = Field(None, description="Shift along x, m: [lo, hi].")
+    y: Range | None = Field(None, description="Shift along y, m (spatial robots only): [lo, hi].")
+    yaw: Range | None = Field(
+        None,
+        description="Rotation about the vertical through the base's centre of mass, rad (spatial robots only): "
+        "[lo, hi].",
+    )
+
+    @field_validator("x", "y", "yaw")
+    @classmethod
+    def _ordered(cls, value):
+        if value is not None and value[0] > value[1]:
+            raise ValueError(f"lo ({value[0]}) exceeds hi ({value[1]})")
+        return value
+
+
 class BaseSpec(_Spec):
     name: str | None = None
     mass: FiniteFloat = Field(ge=0, description="Mass of the base, kg.")
@@ -194,6 +216,12 @@ class BaseSpec(_Spec):
         None,
         description="The base's outline, which no other base's cable (nor its own, away from its exit point) may "
         "touch: planar, a simple polygon [[x, y], ...]; spatial, a prism {footprint: convex polygon, height}, m.",
+    )
+    placement: PlacementSpec | None = Field(
+        None,
+        description="Range over which the base may be moved as a rigid body (mcdpr place, deploy, replan): "
+        "planar {x: [lo, hi]} (m); spatial {x: [lo, hi], y: [lo, hi], yaw: [lo, hi]} (m, rad; yaw about the "
+        "vertical through the centre of mass). The geometry given is the base at placement 0.",
     )
     description: str | None = None
 
@@ -292,6 +320,12 @@ class RobotSpec(_Spec):
                     )
             if dim == 3:
                 _check_support_polygon(where, base.contacts)
+            if dim == 2 and base.placement is not None:
+                for name in ("y", "yaw"):
+                    if getattr(base.placement, name) is not None:
+                        raise _FieldError(
+                            f"{where}.placement.{name}", "a planar base moves along the ground only: give x"
+                        )
         _check_conditions(self, dim)
         if self.required_wrench_set is not None:
             for k, r in enumerate(self.required_wrench_set):
@@ -515,6 +549,7 @@ def _robot_from_spec(spec: RobotSpec) -> Robot:
                 fixed=b.fixed,
                 friction=None if b.friction is None else float(b.friction),
                 body=_body(b, b.name or f"M{j + 1}"),
+                placement=_placement_ranges(b.placement, len(b.center_of_mass)),
             )
         )
     required = None if spec.required_wrench_set is None else np.array(spec.required_wrench_set)
@@ -575,6 +610,14 @@ def _inertia(values) -> np.ndarray | None:
         inertia[0, 2] = inertia[2, 0] = values[4]
         inertia[1, 2] = inertia[2, 1] = values[5]
     return inertia
+
+
+def _placement_ranges(spec: PlacementSpec | None, dim: int):
+    """The ``(c, 2)`` ranges of `Base.placement` (a coordinate not given does not move: [0, 0])."""
+    if spec is None:
+        return None
+    names = ("x",) if dim == 2 else ("x", "y", "yaw")
+    return np.array([getattr(spec, n) or [0.0, 0.0] for n in names], dtype=float)
 
 
 def example_path(name: str) -> Path:

@@ -110,6 +110,10 @@ class Base:
     its leftmost or its rightmost contact. A spatial base has three or more contacts on
     ``z = 0`` and tips about any edge of their convex hull (its support polygon). ``friction`` is
     the Coulomb coefficient of the base on the ground, or ``None`` when slip is not modelled.
+    ``placement`` is the range over which the base may be moved as a rigid body, shape (c, 2),
+    one ``[lo, hi]`` row per placement coordinate (`mcdpr.model.placement`: ``x`` for planar
+    robots; ``x``, ``y``, ``yaw`` for spatial ones), or ``None`` when the base is not moved; the
+    geometry above is the base at placement 0.
     """
 
     name: str
@@ -122,11 +126,14 @@ class Base:
     body: Obstacle | None = None
     """The base's outline, which the other bases' cables (and its own, away from their exit
     points) must not touch: a ``"polygon"`` (planar) or a ``"prism"`` (spatial); None: none."""
+    placement: np.ndarray | None = field(default=None, compare=False)
 
     def __post_init__(self):
         object.__setattr__(self, "center_of_mass", _frozen_array(self.center_of_mass))
         object.__setattr__(self, "contacts", _frozen_array(self.contacts))
         object.__setattr__(self, "cables", tuple(self.cables))
+        if self.placement is not None:
+            object.__setattr__(self, "placement", _frozen_array(np.reshape(self.placement, (-1, 2))))
 
     @property
     def left_contact(self) -> np.ndarray:

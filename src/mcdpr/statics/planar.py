@@ -109,11 +109,25 @@ def weight_moments(robot: Robot) -> np.ndarray:
     ``G_cj = (g_j − c) × w_gj`` with ``w_gj = (0, −m_j g)``: column 0 about the left contact
     (negative when the centre of gravity is to its right), column 1 about the right contact.
     """
-    out = np.zeros((len(robot.bases), 2))
-    for j, base in enumerate(robot.bases):
-        w = np.array([0.0, -base.mass * robot.gravity])
-        out[j, 0] = cross2(base.center_of_mass - base.left_contact, w)
-        out[j, 1] = cross2(base.center_of_mass - base.right_contact, w)
+    bases = robot.bases
+    return weight_moments_of(
+        np.array([b.mass * robot.gravity for b in bases]),
+        np.array([b.center_of_mass for b in bases]),
+        np.array([b.left_contact for b in bases]),
+        np.array([b.right_contact for b in bases]),
+    )
+
+
+def weight_moments_of(weights, centers, left, right) -> np.ndarray:
+    """`weight_moments` of bases given as arrays: weights ``m_j g`` (B,), centres of gravity,
+    left and right contacts (B, 2) (for example one base at many placements). Shape ``(B, 2)``."""
+    weights = np.asarray(weights, dtype=float)
+    w = np.zeros((len(weights), 2))
+    w[:, 1] = -weights
+    out = np.zeros((len(weights), 2))
+    if len(weights):
+        out[:, 0] = cross2(np.asarray(centers) - left, w)
+        out[:, 1] = cross2(np.asarray(centers) - right, w)
     return out
 
 

@@ -1,0 +1,137 @@
+"""Placement: moving bases as rigid bodies.
+
+A base may carry a placement range (``Base.placement``, from the robot file's ``placement``): the
+offsets by which it may be moved. The coordinates of an offset are
+
+- planar robots: ``x``, a shift along the ground (m);
+- spatial robots: ``x``, ``y`` (m) and ``yaw`` (rad), a rotation by ``yaw`` about the vertical
+  through the base's centre of mass followed by a shift ``(x, y, 0)``.
+
+A point ``a`` of base j (contact, centre of mass, cable exit point) moves to
+``R(ψ) (a − g_j) + g_j + (x, y, 0)`` (planar: ``a + (x, 0)``). The geometry in the file is the
+base at offset 0, so every file without ``placement`` means what it always did. Offsets compose
+additively: moving a moved robot by ``δ`` is moving the original by ``offset + δ``, which is why
+`move_bases` shifts the placement ranges with the geometry (the absolute range stays the same).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from mcdpr.errors import McdprError
+from mcdpr.model.robot import Base, Robot
+
+PLACEMENT_COORDINATES = {2: ("x",), 3: ("x", "y", "yaw")}
+"""The coordinates of a base's offset, by the dimension of the robot's points."""
+
+
+def placement_coordinates(robot: Robot) -> tuple[str, ...]:
+    """``("x",)`` for planar robots, ``("x", "y", "yaw")`` for spatial ones."""
+    return PLACEMENT_COORDINATES[robot.dim]
+
+
+def placement_ranges(robot: Robot) -> np.ndarray:
+    """Every base's ``[lo, hi]`` per placement coordinate, shape ``(p, c, 2)`` (zeros: not moved)."""
+    c = len(placement_coordinates(robot))
+    out = np.zeros((len(robot.bases), c, 2))
+    for j, base in enumerate(robot.bases):
+        if base.placement is not None:
+            out[j] = base.placement
+    return out
+
+
+def moving_coordinates(robot: Robot) -> list[tuple[int, int]]:
+    """The ``(base, coordinate)`` pairs whose range has a width (``lo < hi``), in base order."""
+    ranges = placement_ranges(robot)
+    return [(j, k) for j in range(ranges.shape[0]) for k in range(ranges.shape[1]) if ranges[j, k, 0] < ranges[j, k, 1]]
+
+
+def offset_column_names(robot: Robot) -> list[str]:
+    """Names ``M1.x``, ``M2.x`` (planar) or ``M1.x``, ``M1.y``, ``M1.yaw``, … of every coordinate."""
+    names = placement_coordinates(robot)
+    return [f"{b.name}.{n}" for b in robot.bases for n in names]
+
+
+def as_offsets(robot: Robot, offsets) -> tuple[np.ndarray, bool]:
+    """Offsets as an array of shape ``(K, p, c)`` and whether one placement ``(p, c)`` was given.
+
+    A planar robot also takes ``(K, p)`` and ``(p,)`` (its one coordinate, x).
+    """
+    p, c = len(robot.bases), len(placement_coordinates(robot))
+    array = np.asarray(offsets, dtype=float)
+    if c == 1 and array.ndim in (1, 2) and array.shape[-1] == p:
+        array = array[..., None]
+    single = array.ndim == 2
+    array = array[None] if single else array
+    if array.ndim != 3 or array.shape[1:] != (p, c):
+        raise McdprError(
+            f"offsets must have shape (K, {p}, {c}) or ({p}, {c}) for {robot.name}, got {np.shape(offsets)}"
+        )
+    if not np.isfinite(array).all():
+        raise McdprError("offsets must be finite")
+    return array, single
+
+
+def _yaw_matrix(yaw: float) -> np.ndarray:
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def move_points(base: Base, points: np.ndarray, offset) -> np.ndarray:
+    """Where points of ``base`` (shape (..., dim)) go when the base is moved by ``offset`` (c,)."""
+    points = np.asarray(points, dtype=float)
+    offset = np.asarray(offset, dtype=float)
+    if points.shape[-1] == 2:
+        return points + np.array([offset[0], 0.0])
+    g = base.center_of_mass
+    turned = (points - g) @ _yaw_matrix(offset[2]).T + g
+    return turned + np.array([offset[0], offset[1], 0.0])
+
+
+def move_base(base: Base, offset) -> Base:
+    """The base moved rigidly by ``offset`` (module docstring), its placement range shifted with it."""
+    offset = np.asarray(offset, dtype=float)
+    if not offset.any():
+        return base
+    cables = tuple(replace(c, exit_point=move_points(base, c.exit_point, offset)) for c in base.cables)
+    placement = None if base.placement is None else base.placement - offset[:, None]
+    return replace(
+        base,
+        center_of_mass=move_points(base, base.center_of_mass, offset),
+        contacts=move_points(base, base.contacts, offset),
+        cables=cables,
+        placement=placement,
+    )
+
+
+def move_bases(robot: Robot, offsets) -> Robot:
+    """The robot with base j moved by ``offsets[j]``.
+
+    Parameters
+    ----------
+    offsets : array_like, shape (p, c) (planar also (p,))
+        One row per base in the coordinates of `placement_coordinates`: ``x`` (m) for planar
+        robots, ``x, y`` (m) and ``yaw`` (rad) for spatial ones. Offsets outside a base's range
+        are allowed (the range only bounds the placement search).
+
+    Returns
+    -------
+    Robot
+        The same robot with each base's geometry moved, and its placement range shifted by the
+        same offset so that it names the same absolute positions.
+
+    Examples
+    --------
+    >>> import mcdpr
+    >>> robot = mcdpr.load_robot(mcdpr.example_path("two_bases_four_cables"))
+    >>> moved = mcdpr.move_bases(robot, [0.0, -0.5])
+    >>> moved.bases[1].contacts.tolist()
+    [[1.25, 0.0], [1.5, 0.0]]
+    """
+    array, single = as_offsets(robot, offsets)
+    if not single:
+        raise McdprError(f"move_bases takes one placement, shape ({len(robot.bases)}, c); got {np.shape(offsets)}")
+    bases = tuple(move_base(b, o) for b, o in zip(robot.bases, array[0], strict=True))
+    return replace(robot, bases=bases)
