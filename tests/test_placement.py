@@ -8,6 +8,7 @@ offsets, and for the batch every placed robot evaluated on its own (`mcdpr.evalu
 from __future__ import annotations
 
 import copy
+import json
 
 import numpy as np
 import pytest
@@ -178,3 +179,161 @@ def test_offsets_of_the_wrong_shape_are_refused(four_cables):
     robot = copy.deepcopy(four_cables)
     with pytest.raises(mcdpr.McdprError, match="one placement"):
         mcdpr.move_bases(robot, np.zeros((2, 2)))
+
+
+# --- mcdpr place ----------------------------------------------------------------------------------
+
+MOVABLE = mcdpr.example_path("two_bases_movable")
+TASK = mcdpr.example_path("place_task.csv")
+
+
+def _brute_force(robot, task, axes, *, min_separation=0.0):
+    """The best placement over a grid, one placed robot at a time through `mcdpr.evaluate`."""
+    best, where = -np.inf, None
+    for s1 in axes[0]:
+        for s2 in axes[1]:
+            placed = mcdpr.move_bases(robot, [s1, s2])
+            b1, b2 = placed.bases
+            gap = max(b2.left_contact[0] - b1.right_contact[0], b1.left_contact[0] - b2.right_contact[0])
+            if gap < min_separation - 1e-9:
+                continue
+            value = mcdpr.evaluate(placed, task).margin.min()
+            if value > best:
+                best, where = value, (s1, s2)
+    return best, where
+
+
+@pytest.mark.parametrize("min_separation", [0.0, 1.2])
+def test_place_finds_the_brute_force_optimum(min_separation):
+    from mcdpr.analysis.placement import find_placement
+
+    robot = mcdpr.load_robot(MOVABLE)
+    task = np.loadtxt(TASK, delimiter=",", skiprows=1)
+    # An independent scan, one placed robot at a time, over a 25 x 25 grid.
+    ranges = mcdpr.placement_ranges(robot)[:, 0]
+    axes = [np.linspace(lo, hi, 25) for lo, hi in ranges]
+    best, where = _brute_force(robot, task, axes, min_separation=min_separation)
+    # The search's 49-node grid holds every node of the scan: it may not do worse.
+    search = find_placement(robot, task, min_separation=min_separation, resolution=49)
+    assert search.objective >= best - 1e-9, (search.objective, best, where, search.offsets)
+    np.testing.assert_array_equal(search.margins, mcdpr.evaluate(search.placed, task).margin)
+    assert search.separation >= min_separation - 1e-9
+    assert search.success == (search.objective >= 0)
+    # A coarser search misses the scan's best by no more than the tolerance it reports.
+    coarse = find_placement(robot, task, min_separation=min_separation, resolution=10)
+    assert best - coarse.objective <= coarse.lipschitz_tolerance
+
+
+def test_place_cli_writes_a_robot_file_a_report_and_a_figure(tmp_path, capsys):
+    out, report, fig = tmp_path / "placed.yaml", tmp_path / "report.json", tmp_path / "place.png"
+    code = main(["place", str(MOVABLE), "--task", str(TASK), "-o", str(out), "--json", str(report), "--plot", str(fig)])
+    assert code == 0
+    text = capsys.readouterr().out
+    data = json.loads(report.read_text())
+    placed = mcdpr.load_robot(out)  # an ordinary robot file
+    robot = mcdpr.load_robot(MOVABLE)
+    offsets = [[data["offsets"][b.name]["x"]] for b in robot.bases]
+    np.testing.assert_allclose(placed.exit_points, mcdpr.move_bases(robot, offsets).exit_points)
+    task = np.loadtxt(TASK, delimiter=",", skiprows=1)
+    ev = mcdpr.evaluate(placed, task)
+    assert [p["class"] for p in data["poses"]] == ev.status_labels.tolist()
+    np.testing.assert_allclose([p["margin"] for p in data["poses"]], ev.margin, rtol=1e-12)
+    assert data["objective"] == pytest.approx(ev.margin.min(), rel=1e-12) and data["success"] is True
+    assert data["evaluated_placements"] > 1000
+    # The ranges moved with the bases: the same absolute range.
+    np.testing.assert_allclose(
+        mcdpr.placement_ranges(placed) + np.array(offsets)[:, :, None], mcdpr.placement_ranges(robot)
+    )
+    assert "every task pose has a margin >= 0 N" in text
+    assert fig.stat().st_size > 10_000
+    # The placed file is again a placement problem, already at its optimum.
+    assert main(["place", str(out), "--task", str(TASK), "-o", str(tmp_path / "again.yaml")]) == 0
+    again = mcdpr.load_robot(tmp_path / "again.yaml")
+    assert mcdpr.evaluate(again, task).margin.min() >= ev.margin.min() - 1e-9
+
+
+def test_place_without_a_feasible_placement_says_so_and_returns_the_best(tmp_path, capsys):
+    task = tmp_path / "task.csv"
+    task.write_text("x,y\n1.0,0.5\n1.2,1.2\n")  # the second pose is above every exit point
+    out = tmp_path / "placed.yaml"
+    code = main(["place", str(MOVABLE), "--task", str(task), "-o", str(out), "--json", str(tmp_path / "r.json")])
+    assert code == 0
+    text = capsys.readouterr().out
+    assert "no placement found gives every task pose a margin >= 0 N" in text and "failing poses: [" in text
+    data = json.loads((tmp_path / "r.json").read_text())
+    # The best smallest margin may sacrifice the reachable pose too: the failing list says which.
+    failing = [k for k, p in enumerate(data["poses"]) if p["margin"] < 0]
+    assert data["success"] is False and data["failing_poses"] == failing and 1 in failing
+    assert data["objective"] == min(p["margin"] for p in data["poses"])
+    assert mcdpr.load_robot(out).bases[0].placement is not None
+
+
+@pytest.mark.parametrize(
+    ("change", "task", "message"),
+    [
+        (None, "x,y\n", "no data rows"),
+        (None, "x,y\n1.0,0.5\n1.5,1.0\n", "on the exit point of cable C12 for some placement in bases[1].placement"),
+        (
+            {0: {"x": [-0.05, 0.05]}, 1: {"x": [-1.75, -1.6]}},
+            "x,y\n1.0,0.5\n",
+            "bases[1].placement: wherever the ranges put them, M2 overlaps M1",
+        ),
+        ({1: {"x": [0.5, -4.0]}}, "x,y\n1.0,0.5\n", "bases[1].placement.x: lo (0.5) exceeds hi (-4.0)"),
+    ],
+)
+def test_place_refuses_bad_input_in_one_line_and_writes_nothing(tmp_path, capsys, change, task, message):
+    robot = MOVABLE
+    if change is not None:
+        data = yaml.safe_load(open(MOVABLE))
+        for j, placement in change.items():
+            data["bases"][j]["placement"] = placement
+        robot = tmp_path / "robot.yaml"
+        robot.write_text(yaml.safe_dump(data))
+    (tmp_path / "task.csv").write_text(task)
+    out = tmp_path / "placed.yaml"
+    code = main(
+        ["place", str(robot), "--task", str(tmp_path / "task.csv"), "-o", str(out), "--json", str(out) + ".json"]
+    )
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and message in err, err
+    assert not out.exists() and not (tmp_path / "placed.yaml.json").exists()
+
+
+@pytest.mark.parametrize("kind", ["spatial_rigid", "planar_friction"])
+def test_place_and_replan_work_for_other_robot_kinds(tmp_path, kind):
+    from mcdpr.analysis.placement import find_placement
+    from mcdpr.analysis.reconfiguration import plan_reconfigurations
+
+    if kind == "spatial_rigid":
+        data = yaml.safe_load(open(mcdpr.example_path("fastkit_like")))
+        data["bases"][0]["placement"] = {"x": [-0.3, 0.3], "y": [-0.2, 0.2], "yaw": [-0.3, 0.3]}
+        task = np.array([[0.0, 0.0, 0.9, 0, 0, 0], [0.3, 0.1, 1.1, 0, 0, 0]])
+        resolution = 3
+    else:
+        data = yaml.safe_load(open(MOVABLE))
+        for b in data["bases"]:
+            b["friction"] = 0.4
+        task = np.array([[1.0, 0.5], [1.2, 0.7]])
+        resolution = 9
+    robot = mcdpr.robot_from_dict(data)
+    search = find_placement(robot, task, resolution=resolution)
+    ev = mcdpr.evaluate(search.placed, task)
+    np.testing.assert_array_equal(search.margins, ev.margin)
+    # At least as good as every node of its grid, each checked on the placed robot.
+    names = mcdpr.placement_coordinates(robot)
+    for flat in range(search.grid_objective.size):
+        index = np.unravel_index(flat, search.grid_objective.shape)
+        if not search.grid_allowed[index]:
+            continue
+        offsets = np.zeros((len(robot.bases), len(names)))
+        for d, (j, k) in enumerate(search.moving):
+            offsets[j, k] = search.axes[d][index[d]]
+        value = mcdpr.evaluate(mcdpr.move_bases(robot, offsets), task).margin.min()
+        assert value == search.grid_objective[index]
+        assert search.objective >= value
+    if kind == "spatial_rigid":
+        assert [n for n in search.coordinate_names] == ["M1.x", "M1.y", "M1.yaw"]
+    plan = plan_reconfigurations(robot, task, resolution=resolution)
+    for seg in plan.segments:
+        part = mcdpr.evaluate(mcdpr.move_bases(robot, seg.offsets), task[seg.start : seg.stop + 1])
+        assert part.margin.min() == pytest.approx(seg.margin, rel=1e-12)

@@ -13,7 +13,7 @@ from importlib import import_module
 
 from mcdpr.cli.common import EXIT_INTERRUPTED, EXIT_USAGE, Parser, UsageError
 
-COMMAND_MODULES = ("mcdpr.cli.commands", "mcdpr.cli.view")
+COMMAND_MODULES = ("mcdpr.cli.commands", "mcdpr.cli.view", "mcdpr.cli.place", "mcdpr.cli.deploy", "mcdpr.cli.replan")
 
 
 def build_parser() -> argparse.ArgumentParser:

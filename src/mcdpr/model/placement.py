@@ -135,3 +135,29 @@ def move_bases(robot: Robot, offsets) -> Robot:
         raise McdprError(f"move_bases takes one placement, shape ({len(robot.bases)}, c); got {np.shape(offsets)}")
     bases = tuple(move_base(b, o) for b, o in zip(robot.bases, array[0], strict=True))
     return replace(robot, bases=bases)
+
+
+def placed_mapping(data: dict, robot: Robot, offsets) -> dict:
+    """A robot file's mapping (as read from YAML or JSON) with base j moved by ``offsets[j]``.
+
+    Everything else in the file (names, masses, tensions, comments excepted) is kept; the moved
+    geometry is that of `move_bases`, and each ``placement`` range is shifted with its base, so
+    the result is an ordinary robot file that every command takes.
+    """
+    import copy
+
+    array, _ = as_offsets(robot, offsets)
+    moved = move_bases(robot, array[0])
+    out = copy.deepcopy(data)
+    names = placement_coordinates(robot)
+    for spec, base in zip(out["bases"], moved.bases, strict=True):
+        spec["center_of_mass"] = [float(v) for v in base.center_of_mass]
+        spec["contacts"] = [[float(v) for v in c] for c in base.contacts]
+        for cable_spec, cable in zip(spec["cables"], base.cables, strict=True):
+            cable_spec["exit_point"] = [float(v) for v in cable.exit_point]
+        if base.placement is not None:
+            given = spec.get("placement") or {}
+            spec["placement"] = {
+                n: [float(lo), float(hi)] for n, (lo, hi) in zip(names, base.placement, strict=True) if n in given
+            }
+    return out
