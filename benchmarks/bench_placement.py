@@ -11,9 +11,10 @@ On the bundled planar robot (two bases, four cables) it times, in one process an
 4. ``one robot at a time``: `mcdpr.evaluate` of each placed robot (`mcdpr.move_bases`) on the
    N poses, for 256 of the grid's placements.
 
-Rates are pose evaluations per second (best of ``--repeat``, wall clock, both cores), with the
-machine's load average. ``--write`` puts the table into docs/performance.md between the
-``placement-benchmark`` markers; a plain run changes no file.
+Rates are pose evaluations per second (best of ``--repeat``, wall clock, both cores; with ``--cpu``
+one thread in CPU time, which a loaded machine disturbs less), with the machine's load average.
+``--write`` puts the table into docs/performance.md between the ``placement-benchmark`` markers;
+a plain run changes no file.
 """
 
 from __future__ import annotations
@@ -33,12 +34,15 @@ DOCS = Path(__file__).resolve().parents[1] / "docs" / "performance.md"
 BEGIN, END = "<!-- placement-benchmark:begin -->", "<!-- placement-benchmark:end -->"
 
 
+CLOCK = time.perf_counter
+
+
 def best_time(fn, repeat):
     best = float("inf")
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = CLOCK()
         fn()
-        best = min(best, time.perf_counter() - start)
+        best = min(best, CLOCK() - start)
     return best
 
 
@@ -46,7 +50,17 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--write", action="store_true", help="write the table into docs/performance.md")
+    parser.add_argument(
+        "--cpu", action="store_true", help="one thread, CPU time (less sensitive to a loaded machine); never writes"
+    )
     args = parser.parse_args(argv)
+    if args.cpu:
+        import numba
+
+        global CLOCK
+        numba.set_num_threads(1)
+        CLOCK = time.process_time
+        args.write = False
     robot = mcdpr.load_robot(mcdpr.example_path("two_bases_four_cables"))
     rng = np.random.default_rng(0)
     N = 500
@@ -76,7 +90,8 @@ def main(argv=None):
     rows.append(("batch, 4096 random placements x 500 poses", K * N, t_random, K * N / t_random))
     rows.append(("one placed robot at a time (256 placements)", len(few) * N, t_loop, len(few) * N / t_loop))
     lines = [
-        f"Load average {load_before[0]:.1f} before, {load_after[0]:.1f} after (2 cores, shared with other jobs).",
+        f"Load average {load_before[0]:.1f} before, {load_after[0]:.1f} after (2 cores, shared with other jobs)"
+        + ("; one thread, CPU time." if args.cpu else "; both cores, wall clock."),
         "",
         "| route | pose evaluations | best time (s) | evaluations/s | vs single-geometry |",
         "|---|---:|---:|---:|---:|",
