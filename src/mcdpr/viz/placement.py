@@ -99,7 +99,9 @@ def plot_objective(search, *, axes):
                     x, y, (~search.grid_allowed).T.astype(float), levels=[0.5, 1.5], colors="none", hatches=["///"]
                 )
             )
-        artists += ax.plot(*best, marker="*", ms=15, color="#ff7f0e", mec="k", ls="", label="optimum", clip_on=False, zorder=5)
+        artists += ax.plot(
+            *best, marker="*", ms=15, color="#ff7f0e", mec="k", ls="", label="optimum", clip_on=False, zorder=5
+        )
         ax.set_xlabel(f"{names[0]} (offset)")
         ax.set_ylabel(f"{names[1]} (offset)")
         ax.set_title(
