@@ -47,6 +47,16 @@ _PUBLIC = {
     ),
     "analysis.placement": ("PlacementEvaluation", "evaluate_placements"),
     "analysis.trajectory": ("TrajectoryAnalysis", "analyse_trajectory", "path_accelerations"),
+    "analysis.sweep": (
+        "Sweep",
+        "SweepRun",
+        "load_sweep",
+        "pareto_front",
+        "read_sweep_table",
+        "run_sweep",
+        "sweep_from_dict",
+        "sweep_json_schema",
+    ),
     "analysis.tension_distribution": ("TensionDistribution", "contact_forces", "distribute_tensions"),
     "sim.mujoco": ("PoseSimulation", "TrajectorySimulation", "build_mjcf", "simulate_poses", "simulate_trajectory"),
 }

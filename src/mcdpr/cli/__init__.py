@@ -13,7 +13,14 @@ from importlib import import_module
 
 from mcdpr.cli.common import EXIT_INTERRUPTED, EXIT_USAGE, Parser, UsageError
 
-COMMAND_MODULES = ("mcdpr.cli.commands", "mcdpr.cli.view", "mcdpr.cli.place", "mcdpr.cli.deploy", "mcdpr.cli.replan")
+COMMAND_MODULES = (
+    "mcdpr.cli.commands",
+    "mcdpr.cli.view",
+    "mcdpr.cli.place",
+    "mcdpr.cli.deploy",
+    "mcdpr.cli.replan",
+    "mcdpr.cli.sweep",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

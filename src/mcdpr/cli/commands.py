@@ -14,6 +14,12 @@ from mcdpr.cli.common import finite, load_robot_arg, positive_int, progress_bar
 
 def cmd_schema(args) -> int:
     from mcdpr._files import dumps_json
+
+    if args.sweep:
+        from mcdpr.analysis.sweep import sweep_json_schema
+
+        sys.stdout.write(dumps_json(sweep_json_schema()))
+        return 0
     from mcdpr.model.file import robot_json_schema
 
     sys.stdout.write(dumps_json(robot_json_schema()))
@@ -588,7 +594,8 @@ def register(sub) -> None:
     p.add_argument("robot", help="robot file (YAML or JSON)")
     p.set_defaults(run=cmd_check)
 
-    p = sub.add_parser("schema", help="print the JSON Schema of robot files")
+    p = sub.add_parser("schema", help="print the JSON Schema of robot files (or of sweep files: --sweep)")
+    p.add_argument("--sweep", action="store_true", help="the schema of sweep files (mcdpr sweep) instead")
     p.set_defaults(run=cmd_schema)
 
     p = sub.add_parser("aws", help="tension spaces, A_1 and A_2 and the capacity margin at one pose")

@@ -438,21 +438,27 @@ def _field_path(loc) -> str:
     return out
 
 
-def _load_mapping(path: Path):
+def _load_mapping(
+    path: Path, *, expected: str = "a mapping with keys name, end_effector, bases", what: str = "robot file"
+):
+    """The mapping held by a YAML or JSON file; errors name the file (``what`` it should be, and
+    the ``expected`` content when it is not a mapping)."""
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise RobotFileError(str(path), "", "no such file") from None
     except IsADirectoryError:
-        raise RobotFileError(str(path), "", "is a directory, not a robot file") from None
+        raise RobotFileError(str(path), "", f"is a directory, not a {what}") from None
     except UnicodeDecodeError:
         raise RobotFileError(str(path), "", "is not UTF-8 text") from None
     except OSError as error:
         raise RobotFileError(str(path), "", error.strerror or "cannot be read") from None
-    return _parse_mapping(text, path=str(path), json_format=path.suffix.lower() == ".json")
+    return _parse_mapping(text, path=str(path), json_format=path.suffix.lower() == ".json", expected=expected)
 
 
-def _parse_mapping(text: str, *, path: str, json_format: bool):
+def _parse_mapping(
+    text: str, *, path: str, json_format: bool, expected: str = "a mapping with keys name, end_effector, bases"
+):
     """The mapping held by the text of a robot file (JSON if ``json_format``, else YAML)."""
     try:
         if json_format:
@@ -471,7 +477,7 @@ def _parse_mapping(text: str, *, path: str, json_format: bool):
     except ValueError as error:  # e.g. an integer of more than 4300 digits (int_max_str_digits)
         raise RobotFileError(path, "", f"cannot be read: {error}") from None
     if not isinstance(data, dict):
-        raise RobotFileError(path, "", "the file must hold a mapping with keys name, end_effector, bases")
+        raise RobotFileError(path, "", f"the file must hold {expected}")
     return data
 
 
