@@ -35,6 +35,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import threading
 import time
 import warnings
@@ -651,13 +652,22 @@ def local_cluster(n_workers: int):
         from distributed import Client, LocalCluster
     except ImportError:
         raise McdprError(f"--workers needs dask.distributed: {INSTALL_HINT}") from None
-    cluster = LocalCluster(
-        n_workers=n_workers,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=None,
-        silence_logs=logging.ERROR,
+    # The worker processes inherit an ignored SIGINT: Ctrl-C reaches the whole process group, and
+    # it is this process that stops the sweep and then the cluster, not each worker on its own.
+    previous = (
+        signal.signal(signal.SIGINT, signal.SIG_IGN) if threading.current_thread() is threading.main_thread() else None
     )
+    try:
+        cluster = LocalCluster(
+            n_workers=n_workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",  # any free port: never clash with another cluster
+            silence_logs=logging.ERROR,
+        )
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
     try:
         client = Client(cluster)
         try:
@@ -665,7 +675,19 @@ def local_cluster(n_workers: int):
         finally:
             client.close(timeout=5)
     finally:
-        cluster.close(timeout=5)
+        # The rows are on disk (or the run was interrupted): end the worker processes now rather
+        # than wait seconds for them to close gracefully, then the cluster.
+        for nanny in list(cluster.workers.values()):
+            pid = getattr(getattr(getattr(nanny, "process", None), "process", None), "pid", None)
+            if pid:
+                try:
+                    os.kill(pid, signal.SIGTERM)
+                except ProcessLookupError:
+                    pass
+        try:
+            cluster.close(timeout=10)
+        except (TimeoutError, OSError):
+            pass
 
 
 @contextmanager
