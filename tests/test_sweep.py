@@ -411,3 +411,65 @@ def test_pareto_front_against_brute_force():
             )
         ]
         assert sorted(pareto_front(a, b, maximise=sense).tolist()) == expected
+
+
+# --- sweep-plot --------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def plotted(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("plot")
+    path = write_sweep(folder, SMALL.replace("[2.0, 6.0, 2]", "[2.0, 6.0, 3]"))
+    run_sweep(load_sweep(path), folder / "out.parquet")
+    return folder, read_sweep_table(folder / "out.parquet")
+
+
+@pytest.mark.parametrize("reduce", ["max", "min", "mean"])
+def test_the_map_view_reduces_each_cell_over_the_other_fields(plotted, reduce):
+    import matplotlib.pyplot as plt
+
+    from mcdpr.viz.sweep import plot_metric_map
+
+    _, table = plotted
+    x, y, m = "bases[0].mass", "end_effector.mass", "feasible_area"
+    fig, ax = plt.subplots()
+    try:
+        artist, note = plot_metric_map(table, m, x, y, reduce=reduce, ax=ax)
+        drawn = np.asarray(artist.get_array()).reshape(2, 3)  # rows: end_effector.mass, columns: mass
+    finally:
+        plt.close(fig)
+    for i, ye in enumerate([0.5, 1.5]):
+        for j, xm in enumerate([2.0, 4.0, 6.0]):
+            cell = table[m][(table[x] == xm) & (table[y] == ye)]
+            assert len(cell) == 2  # the two values of the third field
+            assert drawn[i, j] == pytest.approx(getattr(np, reduce)(cell), rel=1e-12)
+    assert note.startswith(f"{reduce} over the 2 designs")
+
+
+def test_sweep_plot_draws_every_view_and_the_pareto_front(plotted, capsys):
+    from mcdpr.analysis.sweep import pareto_front
+
+    folder, table = plotted
+    results = folder / "out.parquet"
+    views = [
+        ["--x", "bases[0].mass", "--y", "end_effector.mass", "--metric", "feasible_area"],
+        ["--metric", "task_min_margin", "--view", "matrix"],
+        ["--metric", "feasible_fraction", "--view", "parallel", "--fields", "bases[0].mass", "end_effector.mass"],
+        ["--pareto", "feasible_area", "end_effector.mass", "--minimise", "end_effector.mass"],
+    ]
+    for k, extra in enumerate(views):
+        code, out, err = run(capsys, "sweep-plot", results, "-o", folder / f"{k}.png", *extra)
+        assert code == 0, err
+        assert (folder / f"{k}.png").stat().st_size > 10_000
+    front = pareto_front(table["feasible_area"], table["end_effector.mass"], maximise=(True, False))
+    assert f"{len(front)} design(s)" in out
+    listed = [int(float(line.split(",")[0])) for line in out.splitlines()[2:-1]]
+    assert listed == front.tolist()
+    for bad, words in [
+        (["--metric", "nothing", "--x", "bases[0].mass", "--y", "end_effector.mass"], "no metric 'nothing'"),
+        (["--metric", "feasible_area", "--x", "bases[0].mass"], "--view map needs --x FIELD and --y FIELD"),
+        (["--pareto", "feasible_area", "reason"], "no column 'reason'"),
+    ]:
+        code, _, err = run(capsys, "sweep-plot", results, "-o", folder / "bad.png", *bad)
+        assert code == 2 and words in err and err.count("\n") == 1
+    assert not (folder / "bad.png").exists()

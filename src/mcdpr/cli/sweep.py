@@ -153,7 +153,7 @@ def cmd_sweep_plot(args) -> int:
 
     if args.pareto:
         for name in args.pareto:
-            need(name, "metric", metrics)
+            need(name, "column", metrics + fields)
         for name in args.minimise or ():
             if name not in args.pareto:
                 raise McdprError(f"--minimise {name}: not one of the --pareto metrics {' '.join(args.pareto)}")
@@ -163,7 +163,7 @@ def cmd_sweep_plot(args) -> int:
             lambda: plot_sweep_figure(table, "pareto", metrics=args.pareto, front=front, sense=sense), args.output
         )
         print(f"{args.results}: Pareto front of {args.pareto[0]} and {args.pareto[1]}: {len(front)} design(s)")
-        shown = ["design", *fields, *args.pareto]
+        shown = list(dict.fromkeys(["design", *fields, *args.pareto]))
         print("  " + ",".join(shown))
         for i in front[:20]:
             print("  " + ",".join(f"{table[c][i]:.6g}" for c in shown))
@@ -235,7 +235,12 @@ def register(sub) -> None:
         default="max",
         help="map of a grid with more fields: the best (max), worst (min) or mean over the others",
     )
-    p.add_argument("--pareto", nargs=2, metavar=("METRIC", "METRIC"), help="the Pareto front of two metrics")
+    p.add_argument(
+        "--pareto",
+        nargs=2,
+        metavar=("A", "B"),
+        help="the Pareto front of two columns (metrics or varied fields), maximised unless --minimise",
+    )
     p.add_argument(
         "--minimise", nargs="+", metavar="METRIC", help="with --pareto: metrics to minimise (default maximise)"
     )
