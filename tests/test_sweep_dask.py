@@ -78,3 +78,11 @@ def test_a_worker_killed_by_its_pid_mid_sweep_costs_no_rows(tmp_path, cluster):
     assert victim not in client.run(os.getpid).values()  # that process is gone (the nanny restarted one)
     assert result.computed == sweep.size == 120
     assert pq.read_table(tmp_path / "out.parquet").equals(pq.read_table(tmp_path / "reference.parquet"))
+
+
+def test_a_bad_scheduler_address_is_one_line(tmp_path, capsys):
+    path = write_sweep(tmp_path, SWEEP)
+    code, _, err = run(capsys, "sweep", path, "-o", tmp_path / "out.csv", "--scheduler", "nonsense")
+    assert code == 2 and err.count("\n") == 1
+    assert err.startswith("mcdpr: error: --scheduler nonsense: cannot connect")
+    assert not (tmp_path / "out.csv").exists() and not (tmp_path / "out.csv.parts").exists()

@@ -698,8 +698,8 @@ def remote_client(address: str):
     except ImportError:
         raise McdprError(f"--scheduler needs dask.distributed: {INSTALL_HINT}") from None
     try:
-        client = Client(address, timeout=20)
-    except (OSError, TimeoutError) as error:
+        client = Client(address, timeout=10)
+    except (OSError, TimeoutError, ValueError) as error:  # ValueError: not an address
         raise McdprError(f"--scheduler {address}: cannot connect: {error}") from None
     try:
         versions = client.run(_mcdpr_version)
