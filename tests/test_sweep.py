@@ -473,3 +473,25 @@ def test_sweep_plot_draws_every_view_and_the_pareto_front(plotted, capsys):
         code, _, err = run(capsys, "sweep-plot", results, "-o", folder / "bad.png", *bad)
         assert code == 2 and words in err and err.count("\n") == 1
     assert not (folder / "bad.png").exists()
+
+
+def test_a_spatial_robot_reports_volumes_and_slip(tmp_path):
+    robot_file = mcdpr.example_path("four_bases_eight_cables")
+    (tmp_path / "robot.yaml").write_text(robot_file.read_text())
+    path = tmp_path / "sweep.yaml"
+    path.write_text("robot: robot.yaml\nvary:\n  bases[0].mass: [5.0, 20.0]\nworkspace: {resolution: [5, 4, 3]}\n")
+    sweep = load_sweep(path)
+    run_sweep(sweep, tmp_path / "out.csv")
+    table = read_sweep_table(tmp_path / "out.csv")
+    assert sweep.metrics[:4] == ("feasible_volume", "slipping_volume", "tipping_volume", "infeasible_volume")
+    region = mcdpr.analysis.workspace.default_bounds_nd(mcdpr.load_robot(robot_file))
+    for i, mass in enumerate([5.0, 20.0]):
+        data = yaml.safe_load(robot_file.read_text())
+        data["bases"][0]["mass"] = mass
+        vmap = mcdpr.compute_volume_map(
+            mcdpr.robot_from_dict(data), x_range=region[0], y_range=region[1], z_range=region[2], resolution=(5, 4, 3)
+        )
+        for label, row in vmap.summary().items():
+            assert table[f"{label}_volume"][i] == row["volume_m3"]
+            assert table[f"{label}_fraction"][i] == row["fraction"]
+    assert table["slipping_fraction"][0] != table["slipping_fraction"][1]  # the mass matters

@@ -9,10 +9,14 @@ from __future__ import annotations
 
 import os
 import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import pytest
 
-from mcdpr.analysis.sweep import dask_runner, load_sweep, local_cluster, run_sweep
+from mcdpr.analysis.sweep import dask_runner, load_sweep, local_cluster, parts_folder, run_sweep
 from test_sweep import run, write_sweep
 
 pytest.importorskip("distributed")
@@ -37,23 +41,56 @@ def cluster():
 
 
 def test_rows_are_identical_bit_for_bit_in_every_mode(tmp_path, capsys, cluster):
+    """In-process and ``--scheduler``: the very same file. ``--workers`` is the next two tests:
+    part of a run with Ctrl-C, then the whole of one with a worker killed."""
     client, _ = cluster
     path = write_sweep(tmp_path, SWEEP)
-    outputs = {
-        "in-process": [],
-        "--workers 1": ["--workers", "1"],
-        "--scheduler": ["--scheduler", client.scheduler.address],
-    }
-    for k, (mode, extra) in enumerate(outputs.items()):
+    for k, extra in enumerate([[], ["--scheduler", client.scheduler.address]]):
         code, out, err = run(capsys, "sweep", path, "-o", tmp_path / f"{k}.parquet", "--chunk", "4", *extra)
-        assert code == 0, (mode, err)
+        assert code == 0, err
         assert "10 impossible design(s)" in out  # t_min = 35 > t_max = 30: reasons travel too
-    reference = (tmp_path / "0.parquet").read_bytes()
     table = pq.read_table(tmp_path / "0.parquet")
     assert table.num_rows == 30 and table["feasible_area"].null_count == 10
-    for k in (1, 2):
-        assert (tmp_path / f"{k}.parquet").read_bytes() == reference  # the very same file
-        assert pq.read_table(tmp_path / f"{k}.parquet").equals(table)
+    assert (tmp_path / "1.parquet").read_bytes() == (tmp_path / "0.parquet").read_bytes()
+    assert pq.read_table(tmp_path / "1.parquet").equals(table)
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_ctrl_c_stops_a_local_cluster_in_seconds_and_the_rest_resumes(tmp_path, capsys):
+    path = write_sweep(tmp_path, SWEEP)
+    run_sweep(load_sweep(path), tmp_path / "reference.parquet", chunk=1)
+    output = tmp_path / "out.parquet"
+    exe = Path(sys.executable).with_name("mcdpr")
+    argv = [str(exe), "sweep", str(path), "-o", str(output), "--chunk", "1", "--workers", "1"]
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    parts = parts_folder(output)
+    try:
+        deadline = time.monotonic() + 120
+        while len(list(parts.glob("chunk-*"))) < 2 and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.01)
+        assert proc.poll() is None, "the sweep finished before the signal: make it longer"
+        sent = time.monotonic()
+        os.killpg(proc.pid, signal.SIGINT)  # the terminal's Ctrl-C: the client and its workers
+        _, err = proc.communicate(timeout=60)
+        stopped_after = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 130, err
+    assert stopped_after < 10.0, stopped_after  # about 3 s here; generous for a loaded machine
+    assert "Traceback" not in err, err
+    assert "rerun with --resume to continue" in err.strip().splitlines()[-1], err
+    with pytest.raises(ProcessLookupError):  # no worker process left behind in its group
+        for _ in range(50):
+            os.killpg(proc.pid, 0)
+            time.sleep(0.1)
+    done = len(list(parts.glob("chunk-*.parquet")))
+    assert 2 <= done < 30
+    code, out, err = run(capsys, "sweep", path, "-o", output, "--resume")  # the rest in-process
+    assert code == 0, err
+    assert f"({done:,} already done)" in out
+    assert output.read_bytes() == (tmp_path / "reference.parquet").read_bytes()
 
 
 def test_a_worker_killed_by_its_pid_mid_sweep_costs_no_rows(tmp_path, cluster):

@@ -211,7 +211,8 @@ def plot_sweep_figure(table, view: str, **options):
         lines = plot_parallel_coordinates(table, options["metric"], options["fields"], ax=ax)
         norm, cmap = _colour_scale(table[options["metric"]])
         fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, label=metric_label(options["metric"]))
-        ax.set_title(f"{metric_label(options['metric'])} by design: {tail}", fontsize=10)
+        hidden = " (not drawn)" if impossible else ""
+        ax.set_title(f"{metric_label(options['metric'])} by design: {tail}{hidden}", fontsize=10)
         del lines
         fig.tight_layout()
         return fig
