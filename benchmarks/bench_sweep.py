@@ -204,8 +204,8 @@ def main(argv=None) -> int:
         f"one engine call per map instead of one per {maps_per_call} maps (one map alone: "
         f"{1e3 * one_map:.2f} ms); {1e3 * per_chunk:.2f} ms per chunk (a Parquet part written atomically), "
         f"from chunks of 1 against chunks of 100 on {small.size} designs of a 20 x 12 map. "
-        f"Dask, 2 workers: {1e3 * task_overhead:.2f} ms per task (chunk) beyond in-process, from the same "
-        f"comparison; starting a LocalCluster took {dask_rows[0][2]:.1f} s (1 worker) and "
+        f"Dask, 2 workers: {1e3 * task_overhead:.2f} ms per task (chunk: scheduling, transfer and writing its part), "
+        f"from the same comparison; starting a LocalCluster took {dask_rows[0][2]:.1f} s (1 worker) and "
         f"{dask_rows[1][2]:.1f} s (2 workers), plus the workers' first import of mcdpr."
     )
     say()

@@ -99,20 +99,21 @@ def test_a_worker_killed_by_its_pid_mid_sweep_costs_no_rows(tmp_path, cluster):
     sweep = load_sweep(path)
     run_sweep(sweep, tmp_path / "reference.parquet", chunk=2)
     pids = client.run(os.getpid)  # worker address -> pid
-    victim_address, victim = sorted(pids.items())[0]
     killed = {}
 
     def kill_once(done, total):
+        """After the first finished chunk, kill the worker with the most tasks in hand."""
         if done and not killed:
-            killed["done"] = done
-            killed["busy"] = len(client.processing().get(victim_address, ()))
-            os.kill(victim, signal.SIGKILL)
+            processing = client.processing()
+            address = max(pids, key=lambda a: len(processing.get(a, ())))
+            killed.update(done=done, busy=len(processing.get(address, ())), pid=pids[address])
+            os.kill(pids[address], signal.SIGKILL)
 
     result = run_sweep(
         sweep, tmp_path / "out.parquet", chunk=2, runner=dask_runner(client, threads=threads), progress=kill_once
     )
     assert 0 < killed["done"] < sweep.size and killed["busy"] >= 1  # killed while it had work
-    assert victim not in client.run(os.getpid).values()  # that process is gone (the nanny restarted one)
+    assert killed["pid"] not in client.run(os.getpid).values()  # that process is gone (the nanny restarted one)
     assert result.computed == sweep.size == 120
     assert pq.read_table(tmp_path / "out.parquet").equals(pq.read_table(tmp_path / "reference.parquet"))
 
