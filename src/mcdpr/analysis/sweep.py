@@ -52,6 +52,7 @@ from pydantic import BaseModel, ConfigDict, Field, StrictInt, ValidationError, f
 from mcdpr._files import check_output_path, format_float, read_points_csv, write_atomically, write_text
 from mcdpr.analysis.evaluate import evaluate
 from mcdpr.analysis.workspace import (
+    class_summary,
     compute_planar_map,
     compute_volume_map,
     compute_workspace,
@@ -62,7 +63,7 @@ from mcdpr.errors import McdprError, RobotFileError
 from mcdpr.model.file import _field_path, _load_mapping, robot_from_dict
 from mcdpr.model.robot import Robot
 from mcdpr.statics.platform import pose_columns
-from mcdpr.status import REPORT_ORDER, Status
+from mcdpr.status import Status
 
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 MAX_DESIGNS = 100_000_000
@@ -298,7 +299,9 @@ class Sweep:
     @property
     def classes(self) -> tuple[str, ...]:
         """The workspace classes reported for every design (best first)."""
-        return tuple(s.label for s in REPORT_ORDER if s != Status.SLIPPING or self.robot.has_friction)
+        robot = self.robot
+        flags = {"models_slip": robot.has_friction, "models_conditions": getattr(robot, "has_conditions", False)}
+        return tuple(class_summary(np.zeros(1, dtype=np.int8), 1.0, "size", **flags))  # the maps' own rule
 
     @property
     def size_key(self) -> str:
@@ -947,7 +950,7 @@ def read_sweep_table(path) -> dict[str, np.ndarray]:
 
 
 _METRIC = re.compile(
-    r"(feasible|slipping|tipping|infeasible)_(area|volume|fraction)|task_(min_margin|feasible_fraction)"
+    r"(feasible|slipping|tipping|infeasible|out_of_reach|interference)_(area|volume|fraction)|task_(min_margin|feasible_fraction)"
 )
 
 
