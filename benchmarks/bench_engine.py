@@ -12,8 +12,9 @@ minute, smaller samples). In one process, on the same poses of the bundled four-
 and checks that the engine's numbers equal the per-pose routes on the sample. Then: scaling with
 the number of bases, peak memory for 10 million poses, the wall time of ``mcdpr workspace`` on a
 1000 x 1000 grid, numba's compile cost, and the fraction of the machine's peak flop rate.
-Results are printed and written between the markers of ``docs/performance.md`` (``--no-write``
-to skip), with the scaling plot ``docs/scaling.png``.
+Results are printed; with ``--write`` they are also written between the markers of
+``docs/performance.md``, with the scaling plot ``docs/scaling.png``. A plain run leaves the tree
+as it is.
 """
 
 from __future__ import annotations
@@ -229,10 +230,12 @@ def machine():
 # Floating-point operations per pose of the kernel (direct support values), counted from
 # src/mcdpr/engine.py for the bundled robot: 2 bases x 2 cables, one required vertex; sqrt,
 # division, max and compare count as one each. A_2's zonotopes are cut at `clipped` of poses.
-def kernel_flops(clipped_fraction):
-    """Floating-point operations per pose of the kernel for the bundled robot, counted from the code."""
+def kernel_flops(clipped_fraction, p, q):
+    """An estimate of the floating-point operations per pose of the kernel (direct support values),
+    for ``p`` bases and ``q`` cables in all: a hand count of the kernel's loops, with the sizes of
+    the clipped polygons (about 5 vertices, 12 edges of A_2, 6 vertices per other summand) those
+    of the bundled two-base robot. Not measured: the kernel is not instrumented."""
     per_cable = 2 + 4 + 2 + 4 + 1 + 4 + 5 + 2  # direction, length, unit vector, centre, flip, key, generator
-    q, p = 4, 2
     # A_1 from the generators: 2q normals x (q generators: dot 3, max and add 2, abs and add 2)
     # plus the corner's dot product, the margin and the parallel test.
     a1 = 2 * q * (7 * q + 3 + 3 + 3)
@@ -249,14 +252,30 @@ def kernel_flops(clipped_fraction):
 # --- the benchmark -------------------------------------------------------------------------------
 
 
-def main(argv=None):
+def parse_args(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="smaller samples (about a minute)")
     parser.add_argument("-n", type=int, help="poses for the engine (default 1,000,000)")
     parser.add_argument("--sample", type=int, help="poses for the per-pose baselines (default 1000, quick 300)")
     parser.add_argument("--repeat", type=int, default=None, help="timing repeats, best taken (default 7, quick 3)")
-    parser.add_argument("--no-write", action="store_true", help="print only; leave docs/ as it is")
-    args = parser.parse_args(argv)
+    parser.add_argument(
+        "--write", action="store_true", help="also write docs/performance.md and docs/scaling.png (default: print only)"
+    )
+    return parser.parse_args(argv)
+
+
+def publish(text, scaling, *, write: bool, docs: Path = DOCS) -> list[Path]:
+    """Write the results section and the scaling plot into ``docs`` when ``write``; return the paths
+    written (none without ``write``)."""
+    if not write:
+        return []
+    plot_scaling(scaling, docs / "scaling.png")
+    write_section(docs / "performance.md", text)
+    return [docs / "performance.md", docs / "scaling.png"]
+
+
+def main(argv=None):
+    args = parse_args(argv)
     quick = args.quick
     n = args.n or 1_000_000
     sample = args.sample or (300 if quick else 1000)
@@ -374,7 +393,7 @@ def main(argv=None):
     print(f"numba: first call {compile_cold:.1f} s with an empty cache, {compile_warm:.2f} s from the cache")
 
     # 5. Flops.
-    flops = kernel_flops(clipped_fraction)
+    flops = kernel_flops(clipped_fraction, len(robot.bases), robot.num_cables)
     ghz = (info["mhz"] or 0) / 1000
     peak_vector = info["cores"] * ghz * info["flops_per_cycle_vector"]
     peak_scalar = info["cores"] * ghz * info["flops_per_cycle_scalar"]
@@ -403,6 +422,7 @@ def main(argv=None):
         "cli": (cli_first, cli_best, cli_median),
         "compile": (compile_cold, compile_warm),
         "flops": (flops, clipped_fraction, achieved, peak_vector, peak_scalar),
+        "pq": (len(robot.bases), robot.num_cables),
         "quick": quick,
         "numba": numba.__version__,
         "threads": numba.get_num_threads(),
@@ -410,10 +430,8 @@ def main(argv=None):
     text = render(results)
     print()
     print(text)
-    if not args.no_write:
-        plot_scaling(scaling, DOCS / "scaling.png")
-        write_section(DOCS / "performance.md", text)
-        print(f"wrote {DOCS / 'performance.md'} and {DOCS / 'scaling.png'}")
+    written = publish(text, scaling, write=args.write)
+    print(f"wrote {' and '.join(map(str, written))}" if written else "docs not written (add --write)")
     return 0 if ok else 1
 
 
@@ -476,9 +494,11 @@ def render(r) -> str:
         f"afterwards it is loaded from the on-disk cache (`cache=True`, in `src/mcdpr/__pycache__`) in "
         f"{warm:.2f} s.",
         "",
-        f"Flops: about {flops:.0f} floating-point operations per pose (counted from the kernel, "
-        f"`kernel_flops` in the script; {clipped:.0%} of these poses have a zonotope cut by a tipping line), so "
-        f"the engine runs at {achieved:.1f} GFLOP/s: {achieved / peak_vector:.0%} of the machine's vector peak "
+        f"Flops, an estimate: about {flops:.0f} floating-point operations per pose, by a hand count of the "
+        f"kernel's loops for this robot's {r['pq'][0]} bases and {r['pq'][1]} cables (`kernel_flops` in the "
+        f"script; the sizes of the clipped polygons are assumed, not counted; {clipped:.0%} of these poses have "
+        f"a zonotope cut by a tipping line). At that count the engine runs at about {achieved:.1f} GFLOP/s: "
+        f"{achieved / peak_vector:.0%} of the machine's vector peak "
         f"({peak_vector:.0f} GFLOP/s = {info['cores']} cores x {info['mhz'] / 1000:.2f} GHz x "
         f"{info['flops_per_cycle_vector']} flops/cycle) and {achieved / peak_scalar:.0%} of its scalar peak "
         f"({peak_scalar:.0f} GFLOP/s, {info['flops_per_cycle_scalar']} flops/cycle/core).",

@@ -36,7 +36,12 @@ settings.register_profile("long", max_examples=2000, deadline=None, suppress_hea
 settings.load_profile(os.environ.get("MCDPR_HYPOTHESIS_PROFILE", "ci"))
 
 
+CLASS_COLUMNS = ("feasible", "slipping", "tipping", "infeasible")
+
+
 def pytest_terminal_summary(terminalreporter):
+    """The "hypothesis cases" table: robots and poses per property and, where a property counts
+    them, its checked poses per class (with the share of each)."""
     import sys
 
     strategies = sys.modules.get("strategies")
@@ -44,7 +49,12 @@ def pytest_terminal_summary(terminalreporter):
     if not cases:
         return
     terminalreporter.section(f"hypothesis cases (profile {settings.get_current_profile_name()})")
-    for name, (robots, poses) in sorted(cases.items()):
-        terminalreporter.write_line(f"{name:<40} {robots:>7} robots {poses:>8} poses")
+    for name, (robots, poses, classes) in sorted(cases.items()):
+        line = f"{name:<42} {robots:>6} robots {poses:>7} poses"
+        total = sum(classes.values())
+        if total:
+            shown = [c for c in CLASS_COLUMNS if c != "slipping" or c in classes]
+            line += "   " + "  ".join(f"{classes.get(c, 0):>5} {c} ({classes.get(c, 0) / total:.0%})" for c in shown)
+        terminalreporter.write_line(line)
     total = [sum(v[i] for v in cases.values()) for i in (0, 1)]
-    terminalreporter.write_line(f"{'total':<40} {total[0]:>7} robots {total[1]:>8} poses")
+    terminalreporter.write_line(f"{'total':<42} {total[0]:>6} robots {total[1]:>7} poses")

@@ -131,9 +131,169 @@ def poses(draw, robot: Robot, *, min_size: int = 1, max_size: int = 4):
     return np.array(out)
 
 
+CLASSES = ("feasible", "tipping", "infeasible")
+"""The workspace classes of a planar robot; `robots_and_poses` draws each about equally often."""
+
+CANDIDATES = 48
+"""Candidate poses per robot, from which `balanced_poses` picks its poses by class."""
+
+
+def candidate_poses(robot: Robot, rng: np.random.Generator, n: int = CANDIDATES) -> np.ndarray:
+    """``n`` poses over and around the robot: most uniform in `pose_box`, a few within 1e-6 to
+    1e-2 m of an exit point; all at least 1e-6 m from every exit point."""
+    lo, hi = pose_box(robot)
+    near = min(4, n // 8)
+    out = list(rng.uniform(lo, hi, size=(n - near, 2)))
+    for _ in range(near):
+        a = robot.exit_points[rng.integers(len(robot.exit_points))]
+        angle = rng.uniform(0.0, 2 * np.pi)
+        out.append(a + 10.0 ** rng.uniform(-5.9, -2.0) * np.array([np.cos(angle), np.sin(angle)]))
+    out = np.array(out)
+    far = np.array([np.min(np.linalg.norm(robot.exit_points - p, axis=1)) > 1e-6 for p in out])
+    return out[far]
+
+
+def _cross(a, b):
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _stable_and_wrenches(robot: Robot, pose, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For tension vectors ``t`` (k, q) at ``pose``: whether every mobile base stays on both
+    contacts (the raw moments of eq. 15, written out here), and the cable force ``W t`` (k, 2)."""
+    u = robot.exit_points - np.asarray(pose, float)
+    u = u / np.linalg.norm(u, axis=1)[:, None]
+    stable = np.ones(len(t), dtype=bool)
+    s = 0
+    for base in robot.bases:
+        cols = slice(s, s + len(base.cables))
+        s += len(base.cables)
+        if base.fixed:
+            continue
+        w = np.array([0.0, -base.mass * robot.gravity])
+        for c, sign in ((base.contacts[-1], 1.0), (base.contacts[0], -1.0)):
+            arms = _cross(c - robot.exit_points[cols], u[cols])
+            moment = _cross(base.center_of_mass - c, w) + t[:, cols] @ arms
+            stable &= sign * moment >= 0.0
+    return stable, t @ u
+
+
+def _steadier(robot: Robot, factor: float) -> Robot:
+    """The robot with each base whose centre of gravity is between its contacts ``factor`` times
+    heavier (its weight holds it down), and each overhanging one ``factor`` times lighter (its
+    weight tips it over)."""
+    bases_ = []
+    for b in robot.bases:
+        inside = b.contacts[0][0] <= b.center_of_mass[0] <= b.contacts[-1][0]
+        bases_.append(replace(b, mass=b.mass * factor if inside else b.mass / factor))
+    return replace(robot, bases=tuple(bases_))
+
+
+def _tension_samples(robot: Robot, P: np.ndarray, rng) -> tuple[np.ndarray, np.ndarray]:
+    """Tension vectors in the box (a third at its corners, the rest uniform) at every pose of
+    ``P``: whether they keep every base on its contacts, shape (N, k), and their forces (N, k, 2)."""
+    t_min, t_max = robot.tension_limits
+    t = rng.uniform(t_min, t_max, size=(96, len(t_min)))
+    t[:32] = np.where(rng.random((32, len(t_min))) < 0.5, t_min, t_max)
+    out = [_stable_and_wrenches(robot, p, t) for p in P]
+    return np.array([s for s, _ in out]), np.array([f for _, f in out])
+
+
+def _retargeted(robot: Robot, P: np.ndarray, wanted: str, rng) -> Robot | None:
+    """A robot like ``robot`` on which some candidate pose may be of class ``wanted``.
+
+    Tensions are drawn in the box (`_tension_samples`) at every candidate pose. ``feasible``: R
+    (its shape shrunk) about the mean cable force of the tensions that keep every base on its
+    contacts, a point of ``A_2``. If no tensions do anywhere, the bases are first made 10-1000
+    times steadier (`_steadier`; random bases tip easily: their cables can pull 100 times their
+    weight).
+    ``tipping``: R near the cable force of the tensions that tip a base, farthest from the stable
+    ones, a point of ``A_1`` often outside ``A_2`` (a robot of fixed bases gets one mobile base
+    first). Only the sample moves: the properties check the classes against independent routes.
+    None when nothing was found.
+    """
+    if wanted == "tipping" and all(b.fixed for b in robot.bases):
+        k = int(rng.integers(len(robot.bases)))
+        robot = replace(robot, bases=robot.bases[:k] + (replace(robot.bases[k], fixed=False),) + robot.bases[k + 1 :])
+    stable, f = _tension_samples(robot, P, rng)
+    if not (stable.sum(axis=1) >= 3).any():
+        robot = _steadier(robot, 10.0 ** rng.uniform(1.0, 3.0))
+        stable, f = _tension_samples(robot, P, rng)
+    R = robot.required_wrench_set
+    shape = R - R.mean(axis=0)
+    radius = float(np.max(np.linalg.norm(shape, axis=1)))
+    count = stable.sum(axis=1)
+    if wanted == "feasible":
+        ok = np.flatnonzero(count >= 3)
+        if len(ok) == 0:
+            return None
+        k = int(rng.choice(ok))
+        centre = f[k][stable[k]].mean(axis=0)
+        spread = float(np.min(np.std(f[k][stable[k]], axis=0)))
+        s = 0.2 * spread / radius if radius > 0 else 0.0
+        return robot.with_required_wrench_set(centre + min(s, 1.0) * shape)
+    ok = np.flatnonzero((count > 0) & (count < stable.shape[1]))
+    if len(ok) == 0:
+        return None
+    k = int(rng.choice(ok))
+    unstable = f[k][~stable[k]]
+    far = unstable[np.argmax(np.linalg.norm(unstable - f[k][stable[k]].mean(axis=0), axis=1))]
+    # Off the boundary of A_1 (where corner tensions map): a little towards the mean force.
+    x = far + rng.uniform(0.05, 0.25) * (f[k].mean(axis=0) - far)
+    return robot.with_required_wrench_set(x[None, :])
+
+
 @st.composite
-def robots_and_poses(draw, **robot_kwargs):
+def balanced_poses(draw, robot: Robot, *, min_size: int = 1, max_size: int = 4, retarget: bool = True):
+    """``(robot, poses)``: poses picked from `candidate_poses` so that each class of `CLASSES` is
+    drawn about equally often (by the engine's classes, `mcdpr.evaluate`).
+
+    Uniform poses about a random robot are mostly infeasible (an audit counted 342 infeasible,
+    17 tipping, 1 feasible of 360). So when a class is missing among the candidates, the robot is
+    usually changed (`_retargeted`: its required set moved, its bases made steadier, a fixed base
+    made mobile) so that the class exists; the returned robot is the one to check. Each pose's
+    class is chosen first, then a candidate of that class (of a rarer class if there is none, or no
+    pose). The choices use a generator seeded by hypothesis, whose own draws favour the first of
+    several choices. ``retarget=False`` keeps the robot as it is.
+    """
+    import mcdpr
+
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    P = candidate_poses(robot, rng)
+    labels = mcdpr.evaluate(robot, P).status_labels
+    if retarget:
+        for wanted in ("feasible", "tipping"):
+            if wanted not in labels and rng.random() < 0.9:
+                moved = _retargeted(robot, P, wanted, rng)
+                if moved is None:
+                    continue
+                moved_labels = mcdpr.evaluate(moved, P).status_labels
+                if set(moved_labels) >= {wanted, *labels}:
+                    robot, labels = moved, moved_labels
+    n = draw(st.integers(min_size, max_size))
+    free = np.ones(len(P), dtype=bool)
+    chosen = []
+    first = rng.integers(len(CLASSES))
+    for i in range(min(n, len(P))):
+        wanted = CLASSES[(first + i) % len(CLASSES)]
+        pool = np.flatnonzero(free & (labels == wanted))
+        if len(pool) == 0:  # the rarer classes first: most candidates are infeasible
+            pool = np.flatnonzero(free & (labels != "infeasible"))
+        if len(pool) == 0 and chosen:
+            continue  # no more infeasible poses than the share of that class
+        if len(pool) == 0:
+            pool = np.flatnonzero(free)
+        k = int(rng.choice(pool))
+        free[k] = False
+        chosen.append(P[k])
+    return robot, np.array(chosen)
+
+
+@st.composite
+def robots_and_poses(draw, *, balanced: bool = True, **robot_kwargs):
+    """A random robot and 1-4 poses; with ``balanced`` (the default) by `balanced_poses`."""
     robot = draw(robots(**robot_kwargs))
+    if balanced:
+        return draw(balanced_poses(robot))
     return robot, draw(poses(robot))
 
 
@@ -195,14 +355,17 @@ def normalised(robot: Robot) -> Robot:
 
 # --- budgets and counts -------------------------------------------------------------------------
 
-CASES: dict[str, list[int]] = {}
-"""Per property: [robots, poses] checked in this run (printed by conftest at the end)."""
+CASES: dict[str, list] = {}
+"""Per property: [robots, poses, {class: poses}] checked in this run (printed by conftest at the end)."""
 
 
-def count_cases(name: str, robots_: int, poses_: int) -> None:
-    entry = CASES.setdefault(name, [0, 0])
+def count_cases(name: str, robots_: int, poses_: int, classes=()) -> None:
+    """Add to the counts of property ``name``; ``classes`` are the labels of the checked poses."""
+    entry = CASES.setdefault(name, [0, 0, {}])
     entry[0] += robots_
     entry[1] += poses_
+    for label in classes:
+        entry[2][str(label)] = entry[2].get(str(label), 0) + 1
 
 
 def budget(fraction: float, **kwargs):

@@ -143,14 +143,26 @@ def assert_one_line_error(code, err, *words):
         assert w in lines[0], (w, err)
 
 
-def _check_loaded(robot):
-    """A robot that loads is analysable: margins are numbers or -inf, never NaN."""
+def _valid_poses(robot):
+    """Poses about the robot's points that `mcdpr.evaluate` must accept: finite, and farther than
+    1e-6 m (relative, for huge coordinates) from every exit point."""
     points = np.vstack([robot.exit_points] + [b.contacts for b in robot.bases])
-    poses = points.mean(axis=0) + np.array([[0.0137, 0.0213], [0.31, -0.17], [-0.5, 0.4]])
-    try:
-        ev = mcdpr.evaluate(robot, poses)
-    except mcdpr.PoseError:
-        return
+    offsets = np.array([[0.0137, 0.0213], [0.31, -0.17], [-0.5, 0.4]])
+    with np.errstate(over="ignore", invalid="ignore"):
+        centre = points.mean(axis=0)
+        size = max(1.0, float(np.max(np.abs(points))))
+        candidates = np.vstack([centre + offsets, points[0] + offsets * size])
+        distance = np.min(np.linalg.norm(candidates[:, None, :] - robot.exit_points[None], axis=2), axis=1)
+    ok = np.isfinite(candidates).all(axis=1) & (distance > 1e-6 * np.maximum(1.0, np.abs(candidates).max(axis=1)))
+    return candidates[ok]
+
+
+def _check_loaded(robot):
+    """A robot that loads is analysable: at valid poses no `PoseError` (nor any other error), and
+    margins are numbers or -inf, never NaN."""
+    poses = _valid_poses(robot)
+    assert len(poses) > 0, "no valid pose about the robot"
+    ev = mcdpr.evaluate(robot, poses)
     assert not np.isnan(ev.margin).any() and not np.isnan(ev.cable_margin).any()
     assert not np.isposinf(ev.margin).any()
 

@@ -24,11 +24,11 @@ from checks import assert_same_polygon
 from lp_oracle import lp_status
 from mcdpr.status import Status
 from strategies import (
+    balanced_poses,
     budget,
     count_cases,
     mirrored,
     normalised,
-    poses,
     robots,
     robots_and_poses,
     scaled,
@@ -151,7 +151,7 @@ def test_methods_give_the_same_polytope_and_margins(case):
         clear = min(abs(evs["minkowski"].margin[k]), abs(evs["minkowski"].cable_margin[k])) > BAND * robot.force_scale
         if clear and not on_emptiness_boundary:
             assert len({int(ev.status[k]) for ev in evs.values()}) == 1
-    count_cases("methods agree", 1, len(P))
+    count_cases("methods agree", 1, len(P), evs["minkowski"].status_labels)
 
 
 # --- status equals the LP oracle away from the boundary ---------------------------------------------
@@ -166,14 +166,20 @@ def test_status_equals_lp_oracle(case):
     # scale (the LP is homogeneous in forces, and scaling is checked on its own below).
     unit = normalised(robot)
     band = BAND * robot.force_scale
-    checked = 0
+    seen = []  # the oracle's classes of the checked poses
     for k, p in enumerate(P):
         if min(abs(ev.margin[k]), abs(ev.cable_margin[k])) < band:
             continue
+        if abs(_emptiness_slack(robot, p)) <= band:
+            # A_2 empty to within the tolerance (say, a base whose centre of gravity is exactly
+            # over a contact, with t_min = 0): -inf and a finite margin are both right there.
+            count_cases("status = LP oracle: emptiness within tolerance", 0, 1)
+            continue
         note(f"pose {p.tolist()}, margins {ev.margin[k]}, {ev.cable_margin[k]}")
-        assert ev.status_labels[k] == lp_status(unit, p)
-        checked += 1
-    count_cases("status = LP oracle", 1, checked)
+        expected = lp_status(unit, p)
+        assert ev.status_labels[k] == expected
+        seen.append(expected)
+    count_cases("status = LP oracle", 1, len(seen), seen)
 
 
 # --- invariances ---------------------------------------------------------------------------------
@@ -213,7 +219,7 @@ def test_translating_along_the_ground_changes_nothing(case, dx):
     tol = _tol(robot) * max(1.0, abs(dx))
     _margins_match(a, b, tol)
     _status_match_off_boundary(a, b, BAND * robot.force_scale * max(1.0, abs(dx)))
-    count_cases("translation", 1, len(P))
+    count_cases("translation", 1, len(P), a.status_labels)
 
 
 @given(robots_and_poses())
@@ -226,19 +232,21 @@ def test_mirroring_mirrors_the_map(case):
     b = mcdpr.evaluate(image, P * [-1.0, 1.0])
     _margins_match(a, b, _tol(robot))
     _status_match_off_boundary(a, b, BAND * robot.force_scale)
-    count_cases("mirror image", 1, len(P))
+    count_cases("mirror image", 1, len(P), a.status_labels)
 
 
 @given(robots(max_bases=3), st.data())
 @budget(2.0)
 def test_a_symmetric_robot_has_a_symmetric_map(robot, data):
     robot = symmetric(robot)
-    P = _off_emptiness_boundary(robot, data.draw(poses(robot)))
+    # Poses balanced over the classes, the required set kept (moving it would break the symmetry).
+    _, P = data.draw(balanced_poses(robot, retarget=False))
+    P = _off_emptiness_boundary(robot, P)
     a = mcdpr.evaluate(robot, P)
     b = mcdpr.evaluate(robot, P * [-1.0, 1.0])
     _margins_match(a, b, _tol(robot))
     _status_match_off_boundary(a, b, BAND * robot.force_scale)
-    count_cases("symmetric robot", 1, len(P))
+    count_cases("symmetric robot", 1, len(P), a.status_labels)
 
 
 # --- monotonicity ---------------------------------------------------------------------------------
@@ -270,8 +278,9 @@ def test_raising_a_t_max_never_shrinks_the_feasible_set(case, data):
     cables = base.cables[:i] + (bigger,) + base.cables[i + 1 :]
     raised = replace(robot, bases=robot.bases[:j] + (replace(base, cables=cables),) + robot.bases[j + 1 :])
     # The tolerance unit is the original robot's; the raised robot is compared in it.
-    _never_worse(mcdpr.evaluate(robot, P), mcdpr.evaluate(raised, P), robot, BAND * raised.force_scale)
-    count_cases("raising t_max", 1, len(P))
+    before = mcdpr.evaluate(robot, P)
+    _never_worse(before, mcdpr.evaluate(raised, P), robot, BAND * raised.force_scale)
+    count_cases("raising t_max", 1, len(P), before.status_labels)
 
 
 def _with_base_mass(robot, j, mass):
@@ -291,7 +300,7 @@ def test_raising_a_base_mass_never_shrinks_the_feasible_set(case, data):
     before, after = mcdpr.evaluate(robot, P), mcdpr.evaluate(heavier, P)
     np.testing.assert_array_equal(after.cable_margin, before.cable_margin)
     _never_worse(before, after, robot, BAND * robot.force_scale)
-    count_cases("raising a base mass", 1, len(P))
+    count_cases("raising a base mass", 1, len(P), before.status_labels)
 
 
 @given(robots_and_poses(cog_inside=False), st.data())
@@ -307,7 +316,7 @@ def test_raising_the_mass_of_an_overhanging_base_never_enlarges_the_feasible_set
     before, after = mcdpr.evaluate(robot, P), mcdpr.evaluate(heavier, P)
     clear = np.minimum(np.abs(after.margin), np.abs(after.cable_margin)) > BAND * robot.force_scale
     assert np.all(after.status[clear] <= before.status[clear])
-    count_cases("raising an overhanging base's mass", 1, len(P))
+    count_cases("raising an overhanging base's mass", 1, len(P), before.status_labels)
 
 
 def test_an_overhanging_base_is_a_counterexample_to_mass_monotonicity():
@@ -347,7 +356,7 @@ def test_scaling_all_forces_by_k_scales_margins_by_k(case, k):
     np.testing.assert_allclose(b.margin[~inf], k * a.margin[~inf], rtol=1e-9, atol=k * _tol(robot))
     np.testing.assert_allclose(b.cable_margin, k * a.cable_margin, rtol=1e-9, atol=k * _tol(robot))
     _status_match_off_boundary(a, b, BAND * robot.force_scale)
-    count_cases("scaling by k", 1, len(P))
+    count_cases("scaling by k", 1, len(P), a.status_labels)
 
 
 # --- consistency of the two margins ---------------------------------------------------------------
@@ -365,7 +374,7 @@ def test_feasible_implies_cables_can_hold_it(case):
     assert set(ev.status.tolist()) <= {s.value for s in Status}
     if all(b.fixed for b in robot.bases):
         np.testing.assert_array_equal(ev.margin, ev.cable_margin)
-    count_cases("A_2 within A_1", 1, len(P))
+    count_cases("A_2 within A_1", 1, len(P), ev.status_labels)
 
 
 @pytest.mark.parametrize("k", [1.0, 1e-6, 1e6])

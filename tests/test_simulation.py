@@ -4,17 +4,17 @@ predicted classes agree with what the simulated bases do."""
 from __future__ import annotations
 
 import csv
-import sys
 
 import numpy as np
 import pytest
 
 import mcdpr
+from lp_oracle import lp_status
 from mcdpr import Base, Cable, Robot
 from mcdpr.analysis.workspace import default_bounds
 from mcdpr.cli import main
 
-mujoco = pytest.importorskip("mujoco")
+mujoco = pytest.importorskip("mujoco")  # test_simulation_missing.py runs without it
 
 MOBILE = ["two_bases_four_cables", "two_bases_three_cables"]
 BAND = 0.01
@@ -112,11 +112,16 @@ def test_predicted_classes_agree_with_mujoco(name):
     assert sim.max_tilt_deg[PER_CLASS:].min() > 2 * mcdpr.sim.mujoco.TILT_THRESHOLD_DEG
 
 
-def test_simulate_trajectory_tips_after_the_predicted_waypoint(four_cables):
+def test_simulate_trajectory_tips_at_the_predicted_waypoint(four_cables):
+    """The bundled tipping trajectory: the LP oracle's first tipping waypoint is 14 (of 21), the
+    prediction's too, and the simulated base tips on the way from waypoint 13 to 14."""
     data = np.loadtxt(mcdpr.example_path("trajectory_tipping.csv"), delimiter=",", skiprows=1)
     result = mcdpr.simulate_trajectory(four_cables, data[:, :2], times=data[:, 2])
-    first = int(np.argmax(result.status == mcdpr.Status.TIPPING))
-    assert result.first_tipped is not None and result.first_tipped >= first
+    oracle = [lp_status(four_cables, p) for p in data[:, :2]]
+    assert oracle == ["feasible"] * 14 + ["tipping"] * 7
+    assert result.status_labels.tolist() == oracle
+    first = 14
+    assert result.first_tipped == first
     assert not result.tipped[:first].any() and result.tipped[-1]
     assert np.abs(result.tilt_deg[result.time < data[first - 1, 2]]).max() < 0.5
 
@@ -168,9 +173,3 @@ def test_simulate_cli_bad_input(tmp_path, capsys, extra, message):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err
     assert not (tmp_path / "o.csv").exists()
-
-
-def test_missing_mujoco_is_a_clear_user_error(monkeypatch, four_cables):
-    monkeypatch.setitem(sys.modules, "mujoco", None)
-    with pytest.raises(mcdpr.McdprError, match=r"install mcdpr\[sim\]"):
-        mcdpr.simulate_poses(four_cables, [1.0, 0.2])

@@ -12,8 +12,8 @@ import pytest
 import yaml
 
 import mcdpr
+from lp_oracle_nd import lp_status_nd
 from mcdpr.cli import main
-from mcdpr.engine.general import feasibility_status
 from random_robots_nd import random_robot_nd
 
 SPATIAL = ["fastkit_like", "four_bases_eight_cables", "fixed_cdpr_eight_cables"]
@@ -38,7 +38,7 @@ def test_evaluate_round_trip_6d(tmp_path, capsys):
     assert list(rows[0]) == ["x", "y", "z", "roll", "pitch", "yaw", "margin", "cable_margin", "status"]
     ev = mcdpr.evaluate(robot, poses)
     assert [r["status"] for r in rows] == ev.status_labels.tolist() == ["slipping", "feasible", "infeasible"]
-    assert [mcdpr.Status(c).label for c in feasibility_status(robot, poses)] == ev.status_labels.tolist()
+    assert [lp_status_nd(robot, p) for p in poses] == ev.status_labels.tolist()
     np.testing.assert_array_equal([float(r["margin"]) for r in rows], ev.margin)
     assert "1 slipping" in stdout
 
@@ -74,7 +74,19 @@ def test_aws_with_the_wrong_number_of_pose_values(capsys):
     assert code == 2 and "needs 6 values (x y z roll pitch yaw), got 3" in err
 
 
-def test_volume_map_slices_agree_with_the_kernel():
+def assert_map_equals_lp(robot, status, poses):
+    """Every cell's class is the LP oracle's (`tests/lp_oracle_nd.py`, no code shared with the maps),
+    except within 1e-6 force_scale of a class boundary (none of these maps has such a cell)."""
+    ev = mcdpr.evaluate(robot, poses)
+    margins = [ev.margin, ev.cable_margin] + ([ev.tipping_margin] if ev.tipping_margin is not None else [])
+    clear = np.min(np.abs(margins), axis=0) > 1e-6 * robot.force_scale
+    assert clear.mean() > 0.9
+    oracle = [lp_status_nd(robot, p) for p in poses[clear]]
+    assert [mcdpr.Status(int(c)).label for c in status[clear]] == oracle
+    assert len(set(oracle)) >= 2
+
+
+def test_volume_map_slices_agree_with_the_lp_oracle():
     robot = mcdpr.load_robot(mcdpr.example_path("fastkit_like"))
     vmap = mcdpr.compute_volume_map(robot, resolution=(10, 6, 5), orientation=(0.0, 0.1, 0.0))
     k = 2
@@ -83,7 +95,7 @@ def test_volume_map_slices_agree_with_the_kernel():
     poses = np.column_stack(
         [X.ravel(), Y.ravel(), np.full(X.size, vmap.z[k]), np.zeros(X.size), 0.1 * np.ones(X.size), np.zeros(X.size)]
     )
-    np.testing.assert_array_equal(sl.status.ravel(), feasibility_status(robot, poses))
+    assert_map_equals_lp(robot, sl.status.ravel(), poses)
     assert sum(row["volume_m3"] for row in vmap.summary().values()) == pytest.approx(
         np.prod(np.diff(np.reshape(vmap.extent, (3, 2)), axis=1))
     )
@@ -165,10 +177,10 @@ def test_bad_spatial_files_name_the_field(tmp_path, change, field):
     assert info.value.field == field and str(path) in str(info.value)
 
 
-def test_compute_workspace_of_a_planar_body_uses_the_exact_kernel():
+def test_workspace_of_a_planar_body_equals_the_lp_oracle():
     robot = random_robot_nd(np.random.default_rng(20), "planar_body")
     wmap = mcdpr.compute_workspace(robot, resolution=(9, 7))
     X, Y = np.meshgrid(wmap.x, wmap.y)
     poses = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
-    np.testing.assert_array_equal(wmap.status.ravel(), feasibility_status(robot, poses))
+    assert_map_equals_lp(robot, wmap.status.ravel(), poses)
     assert wmap.margin is None and wmap.cable_margin is None  # classes only, never NaN

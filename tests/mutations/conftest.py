@@ -1,0 +1,3 @@
+"""The mutation runner is opt-in (`python tests/mutations/run.py`), not part of the suite."""
+
+collect_ignore = ["run.py"]

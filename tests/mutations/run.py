@@ -1,0 +1,242 @@
+"""Mutation check: does the test suite catch deliberate bugs? (opt-in; docs/reliability.md)
+
+    .venv/bin/python tests/mutations/run.py                 # every mutant of mutants.toml
+    .venv/bin/python tests/mutations/run.py --only swap-contacts drop-pyramid-factor
+    .venv/bin/python tests/mutations/run.py --list          # names and files, nothing run
+    .venv/bin/python tests/mutations/run.py --check         # only: does every snippet match once?
+
+For each mutant of ``tests/mutations/mutants.toml``, one at a time: copy the tree (the files git
+tracks or would track, as they are in this checkout, uncommitted edits included) into a new
+temporary directory, apply the mutant's one search/replace there, and run the suite in the copy
+with ``pytest -x -p no:cacheprovider`` (the mutant's ``first`` files, then ``tests`` and
+``src/mcdpr``), with the copy's ``src`` first on ``PYTHONPATH`` and a fresh numba cache. The
+mutant is *killed* when pytest reports a failure (exit code 1), *survived* when the suite passes,
+and an *error* when its snippet does not occur exactly once in the file, when pytest ends otherwise
+(collection error, usage error, no tests) or on the timeout. Your own checkout is never modified;
+each copy is deleted afterwards (``--keep`` keeps them).
+
+Exit code 0 when every mutant was killed, 1 otherwise. ``--json PATH`` writes the results.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import tomllib
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+MUTANTS = Path(__file__).resolve().parent / "mutants.toml"
+
+
+@dataclass(frozen=True)
+class Mutant:
+    name: str
+    file: str
+    search: str
+    replace: str
+    why: str
+    first: tuple[str, ...] = ()
+
+
+@dataclass
+class Result:
+    name: str
+    file: str
+    outcome: str  # "killed", "survived" or "error"
+    seconds: float
+    detail: str = ""
+    first_failure: str = ""
+    command: list[str] = field(default_factory=list)
+
+
+def load_mutants(path: Path = MUTANTS) -> list[Mutant]:
+    """The mutants of ``path``, in file order; names must be unique."""
+    data = tomllib.loads(path.read_text(encoding="utf-8"))
+    out = []
+    for entry in data.get("mutant", []):
+        out.append(
+            Mutant(
+                name=entry["name"],
+                file=entry["file"],
+                search=entry["search"],
+                replace=entry["replace"],
+                why=entry["why"],
+                first=tuple(entry.get("first", ())),
+            )
+        )
+    names = [m.name for m in out]
+    duplicates = sorted({n for n in names if names.count(n) > 1})
+    if duplicates:
+        raise SystemExit(f"{path}: duplicate mutant names {duplicates}")
+    return out
+
+
+def snippet_problem(mutant: Mutant, root: Path = ROOT) -> str:
+    """Why the mutant cannot be applied to the tree at ``root`` ("" when it can)."""
+    path = root / mutant.file
+    if not path.is_file():
+        return f"{mutant.file}: no such file"
+    count = path.read_text(encoding="utf-8").count(mutant.search)
+    if count != 1:
+        return f"{mutant.file}: the snippet occurs {count} times (expected once); refresh the mutant"
+    if mutant.search == mutant.replace:
+        return "search and replace are the same"
+    missing = [f for f in mutant.first if not (root / f).exists()]
+    if missing:
+        return f"first: no such test file {missing}"
+    return ""
+
+
+def tree_files(root: Path = ROOT) -> list[str]:
+    """The files git tracks or would track (not ignored), relative to ``root``, that exist."""
+    out = subprocess.run(
+        ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+        cwd=root,
+        check=True,
+        capture_output=True,
+    ).stdout.decode()
+    return sorted({f for f in out.split("\0") if f and os.path.lexists(root / f)})
+
+
+def copy_tree(dest: Path, root: Path = ROOT) -> None:
+    """Copy the tree's files (symbolic links as links) into ``dest``."""
+    for rel in tree_files(root):
+        src, dst = root / rel, dest / rel
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        if src.is_symlink():
+            os.symlink(os.readlink(src), dst)
+        else:
+            shutil.copy2(src, dst)
+
+
+def apply(mutant: Mutant, tree: Path) -> None:
+    path = tree / mutant.file
+    text = path.read_text(encoding="utf-8")
+    assert text.count(mutant.search) == 1, mutant.name
+    path.write_text(text.replace(mutant.search, mutant.replace), encoding="utf-8")
+
+
+def pytest_command(mutant: Mutant) -> list[str]:
+    """pytest in the copy: stop at the first failure, no cache, the hint files first."""
+    first = [f for f in mutant.first if f not in ("tests", "src/mcdpr")]
+    return [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *first, "tests", "src/mcdpr"]
+
+
+def environment(tree: Path) -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(tree / "src"), str(tree / "tests")])
+    env["NUMBA_CACHE_DIR"] = str(tree / ".numba-cache")  # nothing compiled from the real tree
+    env["MPLBACKEND"] = "Agg"
+    env.pop("MCDPR_HYPOTHESIS_PROFILE", None)  # the CI profile, as in the default suite
+    return env
+
+
+_FAILED = re.compile(r"^(FAILED|ERROR) (\S+)", re.MULTILINE)
+
+
+def run_mutant(mutant: Mutant, *, timeout: float, keep: bool) -> Result:
+    start = time.perf_counter()
+    problem = snippet_problem(mutant)
+    if problem:
+        return Result(mutant.name, mutant.file, "error", 0.0, problem)
+    tree = Path(tempfile.mkdtemp(prefix=f"mcdpr-mutant-{mutant.name}-"))
+    command = pytest_command(mutant)
+    try:
+        copy_tree(tree)
+        apply(mutant, tree)
+        env = environment(tree)
+        where = subprocess.run(
+            [sys.executable, "-c", "import mcdpr; print(mcdpr.__file__)"],
+            cwd=tree,
+            env=env,
+            capture_output=True,
+            text=True,
+        )
+        if not where.stdout.strip().startswith(str(tree)):
+            return Result(
+                mutant.name, mutant.file, "error", time.perf_counter() - start, f"mcdpr imported from {where.stdout!r}"
+            )
+        try:
+            proc = subprocess.run(command, cwd=tree, env=env, capture_output=True, text=True, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return Result(
+                mutant.name, mutant.file, "error", time.perf_counter() - start, f"timeout after {timeout:.0f} s"
+            )
+        seconds = time.perf_counter() - start
+        output = proc.stdout + proc.stderr
+        failure = _FAILED.search(output)
+        last = output.strip().splitlines()[-1] if output.strip() else ""
+        if proc.returncode == 1:
+            return Result(mutant.name, mutant.file, "killed", seconds, last, failure.group(2) if failure else "")
+        if proc.returncode == 0:
+            return Result(mutant.name, mutant.file, "survived", seconds, last)
+        return Result(mutant.name, mutant.file, "error", seconds, f"pytest exit code {proc.returncode}: {last}")
+    finally:
+        if keep:
+            print(f"  kept {tree}", file=sys.stderr)
+        else:
+            shutil.rmtree(tree, ignore_errors=True)
+
+
+def parse_args(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", nargs="+", metavar="NAME", help="run only these mutants")
+    parser.add_argument("--list", action="store_true", help="list the mutants and exit")
+    parser.add_argument("--check", action="store_true", help="check that every snippet matches once, run nothing")
+    parser.add_argument("--timeout", type=float, default=3600.0, help="seconds per mutant (default 3600)")
+    parser.add_argument("--keep", action="store_true", help="keep the mutated copies")
+    parser.add_argument("--json", type=Path, help="write the results to this file")
+    return parser.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    mutants = load_mutants()
+    if args.only:
+        unknown = sorted(set(args.only) - {m.name for m in mutants})
+        if unknown:
+            print(f"unknown mutants: {unknown}", file=sys.stderr)
+            return 2
+        mutants = [m for m in mutants if m.name in args.only]
+    if args.list:
+        for m in mutants:
+            print(f"{m.name:<30} {m.file:<36} {m.why}")
+        return 0
+    if args.check:
+        problems = [(m.name, snippet_problem(m)) for m in mutants]
+        for name, problem in problems:
+            print(f"{name:<30} {problem or 'ok'}")
+        return 1 if any(p for _, p in problems) else 0
+    results = []
+    t0 = time.perf_counter()
+    for i, m in enumerate(mutants, 1):
+        print(f"[{i}/{len(mutants)}] {m.name} ({m.file}) ...", flush=True)
+        r = run_mutant(m, timeout=args.timeout, keep=args.keep)
+        results.append(r)
+        print(f"  {r.outcome} in {r.seconds:.0f} s  {r.first_failure or r.detail}", flush=True)
+    total = time.perf_counter() - t0
+    killed = sum(r.outcome == "killed" for r in results)
+    print()
+    print("| mutant | file | result | first failing test | time (s) |")
+    print("|---|---|---|---|---:|")
+    for r in results:
+        shown = r.first_failure if r.outcome == "killed" else r.detail
+        print(f"| `{r.name}` | `{r.file}` | {r.outcome} | {shown} | {r.seconds:.0f} |")
+    print()
+    print(f"killed {killed} of {len(results)} mutants in {total:.0f} s")
+    if args.json:
+        args.json.write_text(json.dumps([asdict(r) for r in results], indent=2) + "\n")
+    return 0 if killed == len(results) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
