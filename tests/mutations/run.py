@@ -6,14 +6,21 @@
     .venv/bin/python tests/mutations/run.py --check         # only: does every snippet match once?
 
 For each mutant of ``tests/mutations/mutants.toml``, one at a time: copy the tree (the files git
-tracks or would track, as they are in this checkout, uncommitted edits included) into a new
-temporary directory, apply the mutant's one search/replace there, and run the suite in the copy
-with ``pytest -x -p no:cacheprovider`` (the mutant's ``first`` files, then ``tests`` and
-``src/mcdpr``), with the copy's ``src`` first on ``PYTHONPATH`` and a fresh numba cache. The
-mutant is *killed* when pytest reports a failure (exit code 1), *survived* when the suite passes,
-and an *error* when its snippet does not occur exactly once in the file, when pytest ends otherwise
-(collection error, usage error, no tests) or on the timeout. Your own checkout is never modified;
-each copy is deleted afterwards (``--keep`` keeps them).
+tracks or would track, as they are in this checkout, uncommitted edits included) into a temporary
+directory, apply the mutant's one search/replace there, and run the suite in the copy with
+``pytest -x -p no:cacheprovider`` (the mutant's ``first`` files, then ``tests`` and ``src/mcdpr``),
+with the copy's ``src`` first on ``PYTHONPATH``. The mutant is *killed* when pytest reports a
+failure (exit code 1), *survived* when the suite passes, and an *error* when its snippet does not
+occur exactly once in the file, when pytest ends otherwise (collection error, usage error, no
+tests) or on the timeout. Your own checkout is never modified; the copies are deleted afterwards
+(``--keep`` keeps the last one).
+
+numba's compiled kernels are cached in one directory shared by the mutants of a run (each copy is
+made at the same path, so unmutated kernels compile once per run). numba checks only the stamp of
+a kernel's own file, so a kernel could run stale code when a mutant changes a constant or a
+compiled function of another file: that can only hide a bug, never invent one, so every mutant
+that survives is run again with a fresh cache before it is reported (``--fresh-cache`` does that
+for all of them).
 
 Exit code 0 when every mutant was killed, 1 otherwise. ``--json PATH`` writes the results.
 """
@@ -131,10 +138,10 @@ def pytest_command(mutant: Mutant) -> list[str]:
     return [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *first, "tests", "src/mcdpr"]
 
 
-def environment(tree: Path) -> dict[str, str]:
+def environment(tree: Path, cache: Path) -> dict[str, str]:
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(tree / "src"), str(tree / "tests")])
-    env["NUMBA_CACHE_DIR"] = str(tree / ".numba-cache")  # nothing compiled from the real tree
+    env["NUMBA_CACHE_DIR"] = str(cache)  # nothing compiled from the real tree
     env["MPLBACKEND"] = "Agg"
     env.pop("MCDPR_HYPOTHESIS_PROFILE", None)  # the CI profile, as in the default suite
     return env
@@ -143,48 +150,43 @@ def environment(tree: Path) -> dict[str, str]:
 _FAILED = re.compile(r"^(FAILED|ERROR) (\S+)", re.MULTILINE)
 
 
-def run_mutant(mutant: Mutant, *, timeout: float, keep: bool) -> Result:
+def run_mutant(mutant: Mutant, work: Path, *, timeout: float, cache: Path) -> Result:
+    """Run the suite on a copy of the tree at ``work / "tree"`` with ``mutant`` applied."""
     start = time.perf_counter()
     problem = snippet_problem(mutant)
     if problem:
         return Result(mutant.name, mutant.file, "error", 0.0, problem)
-    tree = Path(tempfile.mkdtemp(prefix=f"mcdpr-mutant-{mutant.name}-"))
+    tree = work / "tree"
+    shutil.rmtree(tree, ignore_errors=True)
+    tree.mkdir(parents=True)
     command = pytest_command(mutant)
-    try:
-        copy_tree(tree)
-        apply(mutant, tree)
-        env = environment(tree)
-        where = subprocess.run(
-            [sys.executable, "-c", "import mcdpr; print(mcdpr.__file__)"],
-            cwd=tree,
-            env=env,
-            capture_output=True,
-            text=True,
+    copy_tree(tree)
+    apply(mutant, tree)
+    env = environment(tree, cache)
+    where = subprocess.run(
+        [sys.executable, "-c", "import mcdpr; print(mcdpr.__file__)"],
+        cwd=tree,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    if not where.stdout.strip().startswith(str(tree)):
+        return Result(
+            mutant.name, mutant.file, "error", time.perf_counter() - start, f"mcdpr imported from {where.stdout!r}"
         )
-        if not where.stdout.strip().startswith(str(tree)):
-            return Result(
-                mutant.name, mutant.file, "error", time.perf_counter() - start, f"mcdpr imported from {where.stdout!r}"
-            )
-        try:
-            proc = subprocess.run(command, cwd=tree, env=env, capture_output=True, text=True, timeout=timeout)
-        except subprocess.TimeoutExpired:
-            return Result(
-                mutant.name, mutant.file, "error", time.perf_counter() - start, f"timeout after {timeout:.0f} s"
-            )
-        seconds = time.perf_counter() - start
-        output = proc.stdout + proc.stderr
-        failure = _FAILED.search(output)
-        last = output.strip().splitlines()[-1] if output.strip() else ""
-        if proc.returncode == 1:
-            return Result(mutant.name, mutant.file, "killed", seconds, last, failure.group(2) if failure else "")
-        if proc.returncode == 0:
-            return Result(mutant.name, mutant.file, "survived", seconds, last)
-        return Result(mutant.name, mutant.file, "error", seconds, f"pytest exit code {proc.returncode}: {last}")
-    finally:
-        if keep:
-            print(f"  kept {tree}", file=sys.stderr)
-        else:
-            shutil.rmtree(tree, ignore_errors=True)
+    try:
+        proc = subprocess.run(command, cwd=tree, env=env, capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return Result(mutant.name, mutant.file, "error", time.perf_counter() - start, f"timeout after {timeout:.0f} s")
+    seconds = time.perf_counter() - start
+    output = proc.stdout + proc.stderr
+    failure = _FAILED.search(output)
+    last = output.strip().splitlines()[-1] if output.strip() else ""
+    if proc.returncode == 1:
+        return Result(mutant.name, mutant.file, "killed", seconds, last, failure.group(2) if failure else "")
+    if proc.returncode == 0:
+        return Result(mutant.name, mutant.file, "survived", seconds, last)
+    return Result(mutant.name, mutant.file, "error", seconds, f"pytest exit code {proc.returncode}: {last}")
 
 
 def parse_args(argv=None):
@@ -193,8 +195,12 @@ def parse_args(argv=None):
     parser.add_argument("--list", action="store_true", help="list the mutants and exit")
     parser.add_argument("--check", action="store_true", help="check that every snippet matches once, run nothing")
     parser.add_argument("--timeout", type=float, default=3600.0, help="seconds per mutant (default 3600)")
-    parser.add_argument("--keep", action="store_true", help="keep the mutated copies")
+    parser.add_argument("--keep", action="store_true", help="keep the last mutated copy")
+    parser.add_argument("--fresh-cache", action="store_true", help="a fresh numba cache for every mutant")
     parser.add_argument("--json", type=Path, help="write the results to this file")
+    parser.add_argument(
+        "--workdir", type=Path, help="work in this directory and keep it (its numba cache serves the next run)"
+    )
     return parser.parse_args(argv)
 
 
@@ -218,11 +224,28 @@ def main(argv=None) -> int:
         return 1 if any(p for _, p in problems) else 0
     results = []
     t0 = time.perf_counter()
-    for i, m in enumerate(mutants, 1):
-        print(f"[{i}/{len(mutants)}] {m.name} ({m.file}) ...", flush=True)
-        r = run_mutant(m, timeout=args.timeout, keep=args.keep)
-        results.append(r)
-        print(f"  {r.outcome} in {r.seconds:.0f} s  {r.first_failure or r.detail}", flush=True)
+    work = args.workdir or Path(tempfile.mkdtemp(prefix="mcdpr-mutants-"))
+    work.mkdir(parents=True, exist_ok=True)
+    try:
+        for i, m in enumerate(mutants, 1):
+            print(f"[{i}/{len(mutants)}] {m.name} ({m.file}) ...", flush=True)
+            shared = work / "numba-cache"
+            fresh = work / f"numba-cache-{m.name}"
+            r = run_mutant(m, work, timeout=args.timeout, cache=fresh if args.fresh_cache else shared)
+            if r.outcome == "survived" and not args.fresh_cache:
+                print(f"  survived in {r.seconds:.0f} s; again with a fresh numba cache ...", flush=True)
+                r = run_mutant(m, work, timeout=args.timeout, cache=fresh)
+            shutil.rmtree(fresh, ignore_errors=True)
+            results.append(r)
+            print(f"  {r.outcome} in {r.seconds:.0f} s  {r.first_failure or r.detail}", flush=True)
+    finally:
+        if args.workdir:
+            pass
+        elif args.keep:
+            print(f"kept {work / 'tree'}", file=sys.stderr)
+            shutil.rmtree(work / "numba-cache", ignore_errors=True)
+        else:
+            shutil.rmtree(work, ignore_errors=True)
     total = time.perf_counter() - t0
     killed = sum(r.outcome == "killed" for r in results)
     print()
