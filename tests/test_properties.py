@@ -303,7 +303,7 @@ def test_raising_a_base_mass_never_shrinks_the_feasible_set(case, data):
     count_cases("raising a base mass", 1, len(P), before.status_labels)
 
 
-@given(robots_and_poses(cog_inside=False), st.data())
+@given(robots_and_poses(cog_inside=False, balanced=False), st.data())  # see docs/reliability.md
 @budget(2.0)
 def test_raising_the_mass_of_an_overhanging_base_never_enlarges_the_feasible_set(case, data):
     """The converse, which is what is true when the centre of gravity is outside the contacts: the
