@@ -38,7 +38,9 @@ def _imports(path: Path) -> set[str]:
             if base.startswith("mcdpr"):
                 for alias in node.names:  # `from mcdpr.sets import planar` imports a module
                     sub = f"{base}.{alias.name}"
-                    found.add(sub if (PACKAGE.parent / Path(*sub.split("."))).with_suffix(".py").exists() else base)
+                    where = PACKAGE.parent / Path(*sub.split("."))
+                    is_module = where.with_suffix(".py").exists() or (where / "__init__.py").exists()
+                    found.add(sub if is_module else base)
     return found
 
 
@@ -84,5 +86,8 @@ def test_imports_point_down_the_pipeline(module):
 
 def test_the_graph_sees_lazy_imports():
     # The checker itself: an import inside a function counts.
-    assert "mcdpr.sets.general" in GRAPH["mcdpr.analysis.evaluate"]
+    assert "mcdpr.engine.general" in GRAPH["mcdpr.engine"]
+    assert "mcdpr.statics.planar" in GRAPH["mcdpr.analysis.evaluate"]
+    # `from mcdpr import engine` imports a package.
+    assert "mcdpr.engine" in GRAPH["mcdpr.analysis.evaluate"]
     assert "mcdpr.model.file" in GRAPH["mcdpr.cli.common"]

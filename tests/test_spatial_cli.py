@@ -183,4 +183,8 @@ def test_workspace_of_a_planar_body_equals_the_lp_oracle():
     X, Y = np.meshgrid(wmap.x, wmap.y)
     poses = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
     assert_map_equals_lp(robot, wmap.status.ravel(), poses)
-    assert wmap.margin is None and wmap.cable_margin is None  # classes only, never NaN
+    # Both margins, as evaluate gives them, never None or NaN.
+    ev = mcdpr.evaluate(robot, poses)
+    np.testing.assert_array_equal(wmap.margin.ravel(), ev.margin)
+    np.testing.assert_array_equal(wmap.cable_margin.ravel(), ev.cable_margin)
+    assert not np.isnan(wmap.margin).any() and not np.isnan(wmap.cable_margin).any()

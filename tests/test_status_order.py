@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 import mcdpr
-from mcdpr.cli import main
 from mcdpr.status import (
     REPORT_ORDER,
     SEVERITY,
@@ -104,18 +103,3 @@ def test_counts_are_reported_best_first(four_cables):
     robot = mcdpr.load_robot(mcdpr.example_path("four_bases_eight_cables"))
     wmap = mcdpr.compute_volume_map(robot, resolution=(2, 2, 2))
     assert list(wmap.summary()) == ["feasible", "slipping", "tipping", "infeasible"]
-
-
-@pytest.mark.parametrize("method", ["hsm", "hull"])
-def test_workspace_method_is_refused_where_it_cannot_apply(tmp_path, capsys, method):
-    path = str(mcdpr.example_path("fastkit_like"))
-    code = main(
-        ["workspace", path, "--resolution", "2", "2", "2", "--method", method, "--json", str(tmp_path / "s.json")]
-    )
-    out, err = capsys.readouterr()
-    assert code == 2
-    assert err.count("\n") == 1 and f"--method {method}" in err and "Traceback" not in err
-    assert not (tmp_path / "s.json").exists()
-    robot = mcdpr.load_robot(path)
-    with pytest.raises(mcdpr.McdprError, match=method):
-        mcdpr.compute_workspace(robot, resolution=(2, 2), method=method)

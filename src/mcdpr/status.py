@@ -118,7 +118,15 @@ def rank(codes) -> np.ndarray:
 
 def from_rank(ranks) -> np.ndarray:
     """The `Status` codes (int8) of severity ranks: the inverse of `rank`."""
-    return _CODE_OF_RANK[np.asarray(ranks)]
+    ranks = np.asarray(ranks)
+    if ranks.size < 4096:
+        return _CODE_OF_RANK[ranks]
+    # Branch-free sum over the classes: a table look-up gathers at random and is slower.
+    codes = np.zeros(ranks.shape, dtype=np.int8)
+    for r, code in enumerate(_CODE_OF_RANK):
+        if code:
+            codes += (ranks == r).view(np.int8) * code
+    return codes
 
 
 def worst_of(*codes, axis=None) -> np.ndarray:
@@ -147,12 +155,15 @@ def classify_conditions(shape, conditions) -> np.ndarray:
     worst class of the conditions it fails, `FEASIBLE` if none; the order of the pairs does not
     matter.
     """
-    out = np.full(shape, Status.FEASIBLE.rank, dtype=np.int8)
+    best = np.int8(Status.FEASIBLE.rank)
+    ranks = np.full(shape, best, dtype=np.int8)
     for status, failed in conditions:
-        if failed is None:
-            continue
-        out = np.where(np.asarray(failed), np.minimum(out, Status(status).rank), out)
-    return from_rank(out)
+        if failed is not None:
+            # Branch-free (masked assignment is several times slower on random masks):
+            # rank = min(rank, best − failed · (best − rank of status)).
+            drop = np.int8(best - Status(status).rank)
+            np.minimum(ranks, best - np.asarray(failed, dtype=bool).view(np.int8) * drop, out=ranks)
+    return from_rank(ranks)
 
 
 def classify(margin: np.ndarray, cable_margin: np.ndarray) -> np.ndarray:
@@ -170,13 +181,17 @@ def classify_nd(margin, cable_margin, tipping_margin=None) -> np.ndarray:
     """
     margin = np.asarray(margin)
     cable_margin = np.asarray(cable_margin)
-    # ``~(m >= 0)``: a NaN margin (never produced on purpose) fails, it does not pass.
+
+    # ``m < 0`` or NaN (never produced on purpose, but it must not pass): ``~(m >= 0)``.
+    def fails(m):
+        return np.logical_not(np.greater_equal(m, 0))
+
     if tipping_margin is None:
-        slip_or_tip = (Status.TIPPING, ~(margin >= 0))
+        slip_or_tip = (Status.TIPPING, fails(margin))
         tipping = None
     else:
-        slip_or_tip = (Status.SLIPPING, ~(margin >= 0))
-        tipping = ~(np.asarray(tipping_margin) >= 0)
+        slip_or_tip = (Status.SLIPPING, fails(margin))
+        tipping = fails(np.asarray(tipping_margin))
     return classify_conditions(
-        margin.shape, [(Status.INFEASIBLE, ~(cable_margin >= 0)), (Status.TIPPING, tipping), slip_or_tip]
+        np.shape(margin), [(Status.INFEASIBLE, fails(cable_margin)), (Status.TIPPING, tipping), slip_or_tip]
     )

@@ -7,15 +7,13 @@ from typing import Literal
 
 import numpy as np
 
-import mcdpr.engine.planar as engine
+from mcdpr import engine
 from mcdpr.engine.conditions import apply_conditions
 from mcdpr.model.robot import Robot
-from mcdpr.sets.general import compute_wrench_set_nd
 from mcdpr.sets.planar import compute_available_wrench_set
 from mcdpr.sets.wrench_set import capacity_margin
-from mcdpr.statics.planar import as_poses, exit_point_error
 from mcdpr.statics.platform import as_pose_array
-from mcdpr.status import CONDITION_CLASSES, REPORT_ORDER, STATUS_LABELS, Status, classify, classify_nd
+from mcdpr.status import CONDITION_CLASSES, REPORT_ORDER, STATUS_LABELS, Status, classify_nd
 
 EvaluationMethod = Literal["minkowski", "hsm", "hull"]
 
@@ -26,7 +24,7 @@ class Evaluation:
 
     Attributes
     ----------
-    poses : ndarray, shape (N, 2)
+    poses : ndarray, shape (N, pose_dim)
     margin : ndarray, shape (N,)
         Capacity margin of R against ``A_2`` (with tipping), N; ``-inf`` where ``A_2`` is empty.
     cable_margin : ndarray, shape (N,)
@@ -54,6 +52,8 @@ class Evaluation:
     cable_margin: np.ndarray
     status: np.ndarray
     tipping_margin: np.ndarray | None = None
+    routes: dict[str, int] | None = None
+    """How many poses each route took (`mcdpr.engine.Margins.routes`; per-pose methods: the method)."""
     clearance: np.ndarray | None = None
     reasons: tuple[str, ...] | None = None
     models_conditions: bool = False
@@ -84,15 +84,18 @@ def _with_conditions(robot: Robot, ev: Evaluation, clearance: bool) -> Evaluatio
 
 
 def _margins_per_pose(robot: Robot, poses: np.ndarray, method: str):
+    """Margins by one wrench set per pose and per constraint set (`compute_available_wrench_set`)."""
+    R = robot.required_wrench_set
     margin = np.empty(len(poses))
     cable_margin = np.empty(len(poses))
-    required = robot.required_wrench_set
+    tipping_margin = np.empty(len(poses)) if robot.has_friction else None
     for i, p in enumerate(poses):
-        a2 = compute_available_wrench_set(robot, p, tipping=True, method=method)
-        a1 = compute_available_wrench_set(robot, p, tipping=False, method=method)
-        margin[i] = capacity_margin(a2, required)
-        cable_margin[i] = capacity_margin(a1, required)
-    return margin, cable_margin
+        margin[i] = capacity_margin(compute_available_wrench_set(robot, p, method=method), R)
+        cable_margin[i] = capacity_margin(compute_available_wrench_set(robot, p, tipping=False, method=method), R)
+        if tipping_margin is not None:
+            a_tip = compute_available_wrench_set(robot, p, tipping=True, friction=False, method=method)
+            tipping_margin[i] = capacity_margin(a_tip, R)
+    return margin, cable_margin, tipping_margin
 
 
 def evaluate(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", clearance: bool = True) -> Evaluation:
@@ -101,12 +104,14 @@ def evaluate(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", cle
     Parameters
     ----------
     robot : Robot
-    poses : array_like, shape (N, 2) or (2,)
-        End-effector positions, m.
+    poses : array_like, shape (N, pose_dim) or (pose_dim,)
+        End-effector poses: ``x, y`` (planar point), ``x, y, theta`` (planar body), ``x, y, z``
+        (spatial point) or ``x, y, z, roll, pitch, yaw`` (rigid body); m and rad
+        (`mcdpr.statics.platform`).
     method : {"minkowski", "hsm", "hull"}
-        ``"minkowski"``: the batch engine (`mcdpr.engine.planar.planar`), for any number of poses.
-        ``"hsm"`` and ``"hull"``: the paper's methods, one polygon per pose; the same numbers,
-        orders of magnitude slower.
+        ``"minkowski"``: the compiled batch engine, chosen for the robot kind by
+        `mcdpr.engine.margins`, for any number of poses. ``"hsm"`` and ``"hull"``: one wrench set
+        per pose (`compute_available_wrench_set`); the same numbers, orders of magnitude slower.
     clearance : bool
         For robots with obstacles, bodies or length limits: also compute the clearance and the
         reasons (False: the classes only, as maps do).
@@ -114,6 +119,7 @@ def evaluate(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", cle
     Returns
     -------
     Evaluation
+        Both margins for every kind, and ``tipping_margin`` for robots that model slip.
 
     Raises
     ------
@@ -132,61 +138,26 @@ def evaluate(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", cle
     """
     if method not in ("minkowski", "hsm", "hull"):
         raise ValueError(f"unknown method {method!r}; expected 'minkowski', 'hsm' or 'hull'")
-    if not robot.is_planar_point:
-        return evaluate_nd(robot, poses, method=method, clearance=clearance)
-    if method != "minkowski":
-        P, _ = as_poses(robot, poses)
-        margin, cable_margin = _margins_per_pose(robot, P, method)
-        ev = Evaluation(P, margin, cable_margin, classify(margin, cable_margin), routes={method: len(P)})
-        return _with_conditions(robot, ev, clearance)
-    P = np.asarray(poses, dtype=float)
-    if P.ndim != 2 or P.shape[1] != robot.dim or not np.isfinite(P).all():
-        P, _ = as_poses(robot, P)  # one pose, or raises the error for a wrong shape or value
-    margin, cable_margin, defined = engine.margins(robot, P)
-    if not defined.all():
-        raise exit_point_error(robot, P, int(np.argmin(defined)))
-    ev = Evaluation(P, margin, cable_margin, classify(margin, cable_margin), routes={"planar": len(P)})
+    if method == "minkowski":
+        result = engine.margins(robot, poses)
+        P, margin, cable_margin, tipping_margin = result.poses, *result
+        routes = result.routes
+    else:
+        P, _ = as_pose_array(robot, poses)
+        if robot.is_planar_point:
+            from mcdpr.statics.planar import as_poses
+
+            as_poses(robot, P)  # the error naming the cable for a pose on an exit point
+        margin, cable_margin, tipping_margin = _margins_per_pose(robot, P, method)
+        routes = {method: len(P)}
+    status = classify_nd(margin, cable_margin, tipping_margin)
+    ev = Evaluation(P, margin, cable_margin, status, tipping_margin, routes=routes)
     return _with_conditions(robot, ev, clearance)
 
 
 def evaluate_nd(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", clearance: bool = True) -> Evaluation:
-    """Margins and classes of a robot of any kind at each pose.
+    """Deprecated alias of `evaluate`, which takes every robot kind."""
+    import warnings
 
-    Parameters
-    ----------
-    poses : array_like, shape (N, pose_dim) or (pose_dim,)
-        See `mcdpr.statics.planar.platform` for the pose conventions.
-    method : {"minkowski", "hsm", "hull"}
-        ``"minkowski"`` (the default of `mcdpr.evaluate`): the compiled batch route
-        `mcdpr.engine.general.margins_nd` (exact; poses it does not cover go to hyperplane shifting;
-        ``routes`` counts them).
-        ``"hsm"``, ``"hull"``: hyperplane shifting or convex hull, one polytope per pose. All three
-        give the same numbers.
-
-    Returns
-    -------
-    Evaluation
-        With ``tipping_margin`` set for robots that model friction.
-    """
-    P, _ = as_pose_array(robot, poses)
-    if method == "minkowski":
-        from mcdpr.engine.general import margins_nd
-
-        result = margins_nd(robot, P)
-        margin, cable_margin, tipping_margin = result.margin, result.cable_margin, result.tipping_margin
-        status = classify_nd(margin, cable_margin, tipping_margin)
-        ev = Evaluation(P, margin, cable_margin, status, tipping_margin, routes=result.routes)
-        return _with_conditions(robot, ev, clearance)
-    R = robot.required_wrench_set
-    margin = np.empty(len(P))
-    cable_margin = np.empty(len(P))
-    tipping_margin = np.empty(len(P)) if robot.has_friction else None
-    for i, p in enumerate(P):
-        margin[i] = capacity_margin(compute_wrench_set_nd(robot, p, method=method), R)
-        cable_margin[i] = capacity_margin(compute_wrench_set_nd(robot, p, tipping=False, method=method), R)
-        if tipping_margin is not None:
-            a_tip = compute_wrench_set_nd(robot, p, tipping=True, friction=False, method=method)
-            tipping_margin[i] = capacity_margin(a_tip, R)
-    status = classify_nd(margin, cable_margin, tipping_margin)
-    ev = Evaluation(P, margin, cable_margin, status, tipping_margin, routes={method: len(P)})
-    return _with_conditions(robot, ev, clearance)
+    warnings.warn("mcdpr.evaluate_nd is deprecated: use mcdpr.evaluate", DeprecationWarning, stacklevel=2)
+    return evaluate(robot, poses, method=method, clearance=clearance)

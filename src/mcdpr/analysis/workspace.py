@@ -1,18 +1,16 @@
-"""Wrench-feasible workspace maps: the class of every pose of a grid (Fig. 7b).
+"""Wrench-feasible workspace maps: margins and class of every pose of a grid (Fig. 7b).
 
-Workspace maps of robots of any kind: 3-D maps (a class per voxel), slices, fixed orientations.
+Every map is evaluated by `mcdpr.evaluate` (the engine dispatcher `mcdpr.engine.margins` for
+``method="minkowski"``, one wrench set per pose for ``"hsm"`` and ``"hull"``), so every map of
+every robot kind holds both capacity margins (``margin`` on ``A_2``, ``cable_margin`` on ``A_1``,
+and ``tipping_margin`` for robots that model slip) and the classes derived from them.
 
-The classes come from the exact batch kernel `mcdpr.engine.planar.general.feasibility_status` (feasible,
-slipping, tipping, infeasible; `mcdpr.analysis.evaluate` gives their order of precedence). Maps hold
-classes only: margins of 3-D and 6-D wrench sets are computed per pose by `mcdpr.evaluate`
-(hyperplane shifting), too slow for maps, so the ``margin`` and ``cable_margin`` of maps from this
-module are None (not computed).
-
-- Spatial robots: `compute_volume_map` classifies the voxel centres of a box at one platform
-  orientation ``(roll, pitch, yaw)``; `VolumeMap.slice_at` takes the horizontal slice nearest a
-  height, and `compute_slice` maps one height directly (a `WorkspaceMap` in ``x, y``).
+- Planar point mass: `compute_workspace` maps ``x, y``.
 - Planar robots with a rigid body or with friction: `compute_planar_map` maps ``x, y`` at one
-  rotation θ (planar body), a `WorkspaceMap` like the planar engine's.
+  rotation θ (planar body), a `WorkspaceMap` like the planar point mass's.
+- Spatial robots: `compute_volume_map` maps the voxel centres of a box at one platform orientation
+  ``(roll, pitch, yaw)``; `VolumeMap.slice_at` takes the horizontal slice nearest a height, and
+  `compute_slice` maps one height directly (a `WorkspaceMap` in ``x, y``).
 """
 
 from __future__ import annotations
@@ -23,8 +21,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from mcdpr.analysis.evaluate import EvaluationMethod, evaluate
-from mcdpr.engine.conditions import apply_conditions
-from mcdpr.engine.general import feasibility_status, pack_robot_nd
 from mcdpr.errors import McdprError
 from mcdpr.model.robot import Robot
 from mcdpr.status import CONDITION_CLASSES, REPORT_ORDER, Status
@@ -48,24 +44,48 @@ def class_summary(
     }
 
 
+def margin_summary(grid, axes: tuple[np.ndarray, ...]) -> dict:
+    """Smallest and largest value of each margin of a map, how many cells have an empty set
+    (``-inf``), and the cell centre of the largest margin (coordinates in the order of ``axes``,
+    which are the map's ``x, y[, z]``). Infinite values are written as the strings "inf", "-inf"."""
+    out = {}
+    for field in ("margin", "cable_margin", "tipping_margin"):
+        values = getattr(grid, field)
+        if values is None:
+            continue
+        finite = np.isfinite(values)
+        best = np.unravel_index(int(np.argmax(values)), values.shape)  # (…, y, x): reverse to (x, y, …)
+        out[field] = {
+            "min": float(values[finite].min()) if finite.any() else "-inf",
+            "max": float(values[finite].max()) if finite.any() else "-inf",
+            "empty_cells": int(np.isneginf(values).sum()),
+            "best_cell": [float(a[i]) for a, i in zip(axes, reversed(best), strict=True)],
+        }
+    return out
+
+
 @dataclass(frozen=True)
 class WorkspaceMap:
     """Classes and margins on a regular grid of end-effector positions.
 
     ``x`` (nx,) and ``y`` (ny,) are the cell centres, m, and ``extent`` their outer edges
-    ``(x_min, x_max, y_min, y_max)``; ``margin``, ``cable_margin`` (N) and
-    ``status`` (`Status` codes) have shape (ny, nx): row ``i`` is ``y[i]``. Maps of n-D robots
-    (`mcdpr.analysis.workspace`) hold classes only: their margins are None, not computed.
+    ``(x_min, x_max, y_min, y_max)``; ``margin``, ``cable_margin`` (N; ``-inf`` where the set is
+    empty) and ``status`` (`Status` codes) have shape (ny, nx): row ``i`` is ``y[i]``.
+    ``tipping_margin`` (same shape) is the margin without slip rows, for robots that model slip
+    (None otherwise).
     """
 
     x: np.ndarray
     y: np.ndarray
     extent: tuple[float, float, float, float]
-    margin: np.ndarray | None
-    cable_margin: np.ndarray | None
+    margin: np.ndarray
+    cable_margin: np.ndarray
     status: np.ndarray
     models_slip: bool = False
     """Whether the robot models wheel slip (then ``slipping`` is one of the classes)."""
+    tipping_margin: np.ndarray | None = None
+    routes: dict[str, int] | None = None
+    """How many cells each engine route took (`mcdpr.Evaluation.routes`)."""
     models_conditions: bool = False
     """Whether the robot has length limits, obstacles or bodies (``out_of_reach``, ``interference``)."""
 
@@ -82,6 +102,10 @@ class WorkspaceMap:
             models_slip=self.models_slip,
             models_conditions=self.models_conditions,
         )
+
+    def margin_summary(self) -> dict:
+        """Range of each margin, empty cells and the best cell (`margin_summary`)."""
+        return margin_summary(self, (self.x, self.y))
 
 
 def default_bounds(robot: Robot) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -110,42 +134,75 @@ def compute_workspace(
     after each), with the same engine as `evaluate`.
     """
     if not robot.is_planar_point:
-        if method != "minkowski":
-            raise McdprError(
-                f"{robot.name}: method {method!r}: maps of this robot kind use the exact compiled kernel; "
-                "'hsm' and 'hull' maps are for planar point-mass robots"
-            )
-        # Planar bodies and planar robots with friction: classes by the exact n-D kernel (no
-        # margins); spatial robots have 3-D maps (`mcdpr.analysis.workspace.compute_volume_map`).
-        return compute_planar_map(robot, x_range=x_range, y_range=y_range, resolution=resolution, progress=progress)
+        # Planar bodies and planar robots with friction (spatial robots have 3-D maps,
+        # `compute_volume_map`): the same grid and the same evaluation.
+        return compute_planar_map(
+            robot,
+            x_range=x_range,
+            y_range=y_range,
+            resolution=resolution,
+            method=method,
+            rows_per_chunk=rows_per_chunk,
+            progress=progress,
+        )
     default_x, default_y = default_bounds(robot)
     x_range = default_x if x_range is None else x_range
     y_range = default_y if y_range is None else y_range
+    return _planar_grid(robot, x_range, y_range, resolution, np.zeros(0), method, rows_per_chunk, progress)
+
+
+def _planar_grid(robot, x_range, y_range, resolution, angles, method, rows_per_chunk, progress) -> WorkspaceMap:
     nx, ny = (int(v) for v in resolution)
     if nx < 1 or ny < 1:
         raise McdprError(f"resolution must be at least 1 x 1 cells, got {nx} x {ny}")
-    for name, (lo, hi) in (("x range", x_range), ("y range", y_range)):
-        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
-            raise McdprError(f"{name} must be two finite numbers, lower before upper, got {lo} {hi}")
-    x = x_range[0] + (np.arange(nx) + 0.5) * (x_range[1] - x_range[0]) / nx
-    y = y_range[0] + (np.arange(ny) + 0.5) * (y_range[1] - y_range[0]) / ny
-    margin = np.empty((ny, nx))
-    cable_margin = np.empty((ny, nx))
-    status = np.empty((ny, nx), dtype=np.int8)
+    _check_range("x range", x_range)
+    _check_range("y range", y_range)
+    x, y = _centres(*x_range, nx), _centres(*y_range, ny)
+    grid = _Grid((ny, nx), robot.has_friction)
     step = rows_per_chunk or max(1, 262_144 // nx)
     for start in range(0, ny, step):
         rows = y[start : start + step]
-        poses = np.empty((len(rows) * nx, 2))
+        poses = np.empty((len(rows) * nx, 2 + len(angles)))
         poses[:, 0] = np.tile(x, len(rows))
         poses[:, 1] = np.repeat(rows, nx)
-        ev = evaluate(robot, poses, method=method, clearance=False)
-        status[start : start + len(rows)] = ev.status.reshape(len(rows), nx)
-        margin[start : start + len(rows)] = ev.margin.reshape(len(rows), nx)
-        cable_margin[start : start + len(rows)] = ev.cable_margin.reshape(len(rows), nx)
+        poses[:, 2:] = angles
+        grid.put(np.s_[start : start + len(rows)], evaluate(robot, poses, method=method, clearance=False))
         if progress is not None:
             progress(min(ny, start + step) * nx, ny * nx)
     extent = (*map(float, x_range), *map(float, y_range))
-    return WorkspaceMap(x, y, extent, margin, cable_margin, status, models_conditions=robot.has_conditions)
+    return WorkspaceMap(
+        x,
+        y,
+        extent,
+        grid.margin,
+        grid.cable_margin,
+        grid.status,
+        robot.has_friction,
+        grid.tipping_margin,
+        grid.routes,
+        models_conditions=robot.has_conditions,
+    )
+
+
+class _Grid:
+    r"""The arrays of a map, filled block by block from `Evaluation`\ s."""
+
+    def __init__(self, shape, models_slip: bool):
+        self.margin = np.empty(shape)
+        self.cable_margin = np.empty(shape)
+        self.tipping_margin = np.empty(shape) if models_slip else None
+        self.status = np.empty(shape, dtype=np.int8)
+        self.routes: dict[str, int] = {}
+
+    def put(self, where, ev) -> None:
+        shape = self.status[where].shape
+        self.margin[where] = ev.margin.reshape(shape)
+        self.cable_margin[where] = ev.cable_margin.reshape(shape)
+        self.status[where] = ev.status.reshape(shape)
+        if self.tipping_margin is not None:
+            self.tipping_margin[where] = ev.tipping_margin.reshape(shape)
+        for route, count in (ev.routes or {}).items():
+            self.routes[route] = self.routes.get(route, 0) + count
 
 
 def _centres(lo: float, hi: float, n: int) -> np.ndarray:
@@ -153,7 +210,7 @@ def _centres(lo: float, hi: float, n: int) -> np.ndarray:
 
 
 def _check_range(name, value):
-    lo, hi = value
+    lo, hi = (float(v) for v in value)
     if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
         raise McdprError(f"{name} must be two finite numbers, lower before upper, got {lo} {hi}")
 
@@ -183,6 +240,8 @@ class VolumeMap:
     ``x, y, z`` are the voxel centres (m), ``extent`` the outer edges
     ``(x_min, x_max, y_min, y_max, z_min, z_max)``, ``status`` (`Status` codes) has shape
     (nz, ny, nx), ``orientation`` the fixed angles of the platform (rad; empty for a point mass).
+    ``margin``, ``cable_margin`` (and ``tipping_margin`` for robots that model slip) have the
+    shape of ``status``: the capacity margins of every voxel, N (``-inf`` where the set is empty).
     """
 
     x: np.ndarray
@@ -193,6 +252,10 @@ class VolumeMap:
     status: np.ndarray
     models_slip: bool = False
     models_conditions: bool = False
+    margin: np.ndarray | None = None
+    cable_margin: np.ndarray | None = None
+    tipping_margin: np.ndarray | None = None
+    routes: dict[str, int] | None = None
 
     @property
     def cell_volume(self) -> float:
@@ -209,19 +272,28 @@ class VolumeMap:
             models_conditions=self.models_conditions,
         )
 
+    def margin_summary(self) -> dict:
+        """Range of each margin, empty cells and the best voxel (`margin_summary`)."""
+        return margin_summary(self, (self.x, self.y, self.z))
+
     def slice_at(self, z: float) -> WorkspaceMap:
         """The horizontal slice of voxels nearest height ``z``, as a `WorkspaceMap` in ``x, y``."""
         k = int(np.argmin(np.abs(self.z - z)))
-        status = self.status[k]
+
+        def layer(a):
+            return None if a is None else a[k]
+
         return WorkspaceMap(
-            self.x, self.y, self.extent[:4], None, None, status, self.models_slip, self.models_conditions
+            self.x,
+            self.y,
+            self.extent[:4],
+            layer(self.margin),
+            layer(self.cable_margin),
+            self.status[k],
+            self.models_slip,
+            layer(self.tipping_margin),
+            models_conditions=self.models_conditions,
         )
-
-
-def _classify_grid(robot, positions: np.ndarray, orientation: np.ndarray, packed) -> np.ndarray:
-    poses = np.hstack([positions, np.broadcast_to(orientation, (len(positions), len(orientation)))])
-    status = feasibility_status(packed, poses, robot_for_lp=robot)
-    return apply_conditions(robot, poses, status, clearance=False)[0]
 
 
 def compute_volume_map(
@@ -232,12 +304,15 @@ def compute_volume_map(
     z_range: tuple[float, float] | None = None,
     resolution: tuple[int, int, int] = (60, 40, 40),
     orientation=None,
+    method: EvaluationMethod = "minkowski",
     progress: Callable[[int, int], None] | None = None,
 ) -> VolumeMap:
-    """Classify the voxel centres of ``x_range × y_range × z_range`` at a fixed orientation.
+    """Margins and classes of the voxel centres of ``x_range × y_range × z_range`` at a fixed
+    orientation.
 
     ``orientation`` is ``(roll, pitch, yaw)`` for a rigid body (default zeros), nothing for a
-    point mass. Evaluated one horizontal layer at a time (``progress(done, total)`` after each).
+    point mass. Evaluated one horizontal layer at a time by `mcdpr.evaluate` with ``method``
+    (``progress(done, total)`` after each).
     """
     if robot.dim != 3:
         raise McdprError(f"{robot.name}: 3-D maps are for spatial robots; use compute_workspace or compute_planar_map")
@@ -252,15 +327,28 @@ def compute_volume_map(
     x, y, z = (_centres(*r, n) for r, n in zip(ranges, (nx, ny, nz), strict=True))
     X, Y = np.meshgrid(x, y)
     layer = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
-    packed = pack_robot_nd(robot)
-    status = np.empty((nz, ny, nx), dtype=np.int8)
+    poses = np.hstack([layer, np.broadcast_to(angles, (len(layer), len(angles)))])
+    grid = _Grid((nz, ny, nx), robot.has_friction)
     for k, height in enumerate(z):
-        layer[:, 2] = height
-        status[k] = _classify_grid(robot, layer, angles, packed).reshape(ny, nx)
+        poses[:, 2] = height
+        grid.put(k, evaluate(robot, poses, method=method, clearance=False))
         if progress is not None:
             progress((k + 1) * nx * ny, nx * ny * nz)
     extent = tuple(float(v) for r in ranges for v in r)
-    return VolumeMap(x, y, z, extent, angles, status, robot.has_friction, robot.has_conditions)
+    return VolumeMap(
+        x,
+        y,
+        z,
+        extent,
+        angles,
+        grid.status,
+        robot.has_friction,
+        robot.has_conditions,
+        grid.margin,
+        grid.cable_margin,
+        grid.tipping_margin,
+        grid.routes,
+    )
 
 
 def compute_slice(
@@ -271,8 +359,9 @@ def compute_slice(
     y_range: tuple[float, float] | None = None,
     resolution: tuple[int, int] = (200, 150),
     orientation=None,
+    method: EvaluationMethod = "minkowski",
 ) -> WorkspaceMap:
-    """The classes of a horizontal slice of a spatial robot's workspace at height ``z``."""
+    """The margins and classes of a horizontal slice of a spatial robot's workspace at height ``z``."""
     nx, ny = resolution
     vmap = compute_volume_map(
         robot,
@@ -281,6 +370,7 @@ def compute_slice(
         z_range=(z - 1e-6, z + 1e-6),
         resolution=(nx, ny, 1),
         orientation=orientation,
+        method=method,
     )
     return vmap.slice_at(z)
 
@@ -292,24 +382,15 @@ def compute_planar_map(
     y_range: tuple[float, float] | None = None,
     resolution: tuple[int, int] = (400, 300),
     orientation=None,
+    method: EvaluationMethod = "minkowski",
+    rows_per_chunk: int | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> WorkspaceMap:
-    """Classes of a planar robot of any kind over ``x, y`` (a planar body at rotation θ)."""
+    """Margins and classes of a planar robot of any kind over ``x, y`` (a planar body at rotation θ)."""
     if robot.dim != 2:
         raise McdprError(f"{robot.name}: a planar map needs a planar robot; use compute_volume_map")
     angles = _orientation(robot, orientation)
     dx, dy = default_bounds(robot)
     x_range = dx if x_range is None else tuple(x_range)
     y_range = dy if y_range is None else tuple(y_range)
-    _check_range("x range", x_range)
-    _check_range("y range", y_range)
-    nx, ny = (int(v) for v in resolution)
-    if nx < 1 or ny < 1:
-        raise McdprError(f"resolution must be at least 1 x 1 cells, got {nx} x {ny}")
-    x, y = _centres(*x_range, nx), _centres(*y_range, ny)
-    X, Y = np.meshgrid(x, y)
-    status = _classify_grid(robot, np.column_stack([X.ravel(), Y.ravel()]), angles, pack_robot_nd(robot))
-    if progress is not None:
-        progress(nx * ny, nx * ny)
-    extent = (*map(float, x_range), *map(float, y_range))
-    return WorkspaceMap(x, y, extent, None, None, status.reshape(ny, nx), robot.has_friction, robot.has_conditions)
+    return _planar_grid(robot, x_range, y_range, resolution, angles, method, rows_per_chunk, progress)

@@ -208,19 +208,9 @@ def cmd_workspace(args) -> int:
     for label, row in summary.items():
         print(f"  {label:<12}{row['cells']:>10}{row['fraction']:>10.4f}{row['area_m2']:>12.4f}")
     print(f"  evaluated {nx * ny} poses in {elapsed:.3f} s ({nx * ny / elapsed:,.0f} poses/s, method {args.method})")
+    _print_margins(wmap)
     if args.save:
-        write_atomically(
-            args.save,
-            lambda tmp: np.savez_compressed(
-                open(tmp, "wb"),
-                x=wmap.x,
-                y=wmap.y,
-                status=wmap.status,
-                margin=wmap.margin,
-                cable_margin=wmap.cable_margin,
-                status_labels=np.array(["infeasible", "tipping", "feasible"]),
-            ),
-        )
+        write_atomically(args.save, lambda tmp: np.savez_compressed(open(tmp, "wb"), **_map_arrays(wmap)))
     if args.json:
         data = {
             "robot": robot.name,
@@ -229,14 +219,42 @@ def cmd_workspace(args) -> int:
             "method": args.method,
             "seconds": elapsed,
             "classes": summary,
+            "margins": wmap.margin_summary(),
         }
         write_text(args.json, dumps_json(data))
     if args.output:
-        from mcdpr.viz.figures import figure_7b
+        from mcdpr.viz.figures import figure_7b, figure_margin_map
 
-        write_figure(lambda: figure_7b(robot, wmap), args.output)
+        if args.show == "margin":
+            write_figure(lambda: figure_margin_map(robot, wmap), args.output)
+        else:
+            write_figure(lambda: figure_7b(robot, wmap), args.output)
         print(f"  map: {args.output}")
     return 0
+
+
+def _map_arrays(wmap) -> dict:
+    """The arrays of a map for ``--save`` (.npz): axes, classes, labels by code, every margin."""
+    from mcdpr.status import STATUS_LABELS
+
+    arrays = {"x": wmap.x, "y": wmap.y}
+    if hasattr(wmap, "z"):
+        arrays["z"] = wmap.z
+    arrays["status"] = wmap.status
+    arrays["margin"] = wmap.margin
+    arrays["cable_margin"] = wmap.cable_margin
+    if wmap.tipping_margin is not None:
+        arrays["tipping_margin"] = wmap.tipping_margin
+    arrays["status_labels"] = STATUS_LABELS
+    return arrays
+
+
+def _print_margins(wmap) -> None:
+    for field, row in wmap.margin_summary().items():
+        low, high = (f"{v:.6g}" if isinstance(v, float) else v for v in (row["min"], row["max"]))
+        empty = f", {row['empty_cells']} cells with an empty set" if row["empty_cells"] else ""
+        where = ", ".join(f"{v:g}" for v in row["best_cell"])
+        print(f"  {field:<14} from {low} to {high} N (largest at {where}){empty}")
 
 
 def cmd_figures(args) -> int:
@@ -512,12 +530,6 @@ def workspace_nd(robot, args, progress) -> int:
     from mcdpr.analysis.workspace import compute_planar_map, compute_volume_map
     from mcdpr.errors import McdprError
 
-    if args.method != "minkowski":
-        raise McdprError(
-            f"{args.robot}: --method {args.method}: maps of {robot.name} ({robot.end_effector_kind}, "
-            f"{robot.dim}-D{', friction' if robot.has_friction else ''}) use the exact compiled kernel; "
-            "--method hsm and hull are for planar point-mass robots"
-        )
     for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.save, (".npz",)), (args.json, (".json",))):
         if path:
             check_output_path(path, suffixes)
@@ -535,6 +547,7 @@ def workspace_nd(robot, args, progress) -> int:
         "y_range": tuple(args.y_range) if args.y_range else None,
         "resolution": resolution,
         "orientation": args.orientation,
+        "method": args.method,
         "progress": progress,
     }
     if spatial:
@@ -559,28 +572,36 @@ def workspace_nd(robot, args, progress) -> int:
     print(f"  {'class':<12}{'cells':>10}{'fraction':>10}{unit:>14}")
     for label, row in summary.items():
         print(f"  {label:<12}{row['cells']:>10}{row['fraction']:>10.4f}{row[key]:>14.4f}")
-    print(f"  classified {total} poses in {elapsed:.3f} s ({total / elapsed:,.0f} poses/s, exact kernel)")
+    routes = ", ".join(f"{n} {k}" for k, n in (wmap.routes or {}).items() if n)
+    print(
+        f"  evaluated {total} poses in {elapsed:.3f} s ({total / elapsed:,.0f} poses/s, method {args.method}"
+        + (f"; routes: {routes})" if routes else ")")
+    )
+    _print_margins(wmap)
     if args.save:
-        arrays = {"x": wmap.x, "y": wmap.y, "status": wmap.status}
-        if spatial:
-            arrays["z"] = wmap.z
-        arrays["status_labels"] = np.array(["infeasible", "tipping", "feasible", "slipping"])
-        write_atomically(args.save, lambda tmp: np.savez_compressed(open(tmp, "wb"), **arrays))
+        write_atomically(args.save, lambda tmp: np.savez_compressed(open(tmp, "wb"), **_map_arrays(wmap)))
     if args.json:
         data = {
             "robot": robot.name,
             "grid": list(resolution),
             "extent": list(e),
             "orientation": angles.tolist(),
+            "method": args.method,
             "seconds": elapsed,
+            "routes": wmap.routes or {},
             "classes": summary,
+            "margins": wmap.margin_summary(),
         }
         write_text(args.json, dumps_json(data))
     if args.output:
+        from mcdpr.viz.figures import figure_7b, figure_margin_map, figure_volume_slices
+
         if spatial:
-            from mcdpr.viz.figures import figure_volume_slices as figure_map
+
+            def figure_map(robot, wmap):
+                return figure_volume_slices(robot, wmap, show=args.show)
         else:
-            from mcdpr.viz.figures import figure_7b as figure_map
+            figure_map = figure_margin_map if args.show == "margin" else figure_7b
 
         write_figure(lambda: figure_map(robot, wmap), args.output)
         print(f"  map: {args.output}")
@@ -643,7 +664,13 @@ def register(sub) -> None:
         help="fixed platform orientation, rad: theta (planar body) or roll pitch yaw (rigid body)",
     )
     p.add_argument("--method", choices=("minkowski", "hsm", "hull"), default="minkowski")
-    p.add_argument("--save", help="raw map as .npz (x, y, status, margin, cable_margin)")
+    p.add_argument(
+        "--show",
+        choices=("class", "margin"),
+        default="class",
+        help="what the picture (-o) shows: the classes, or the capacity margin as a heat map with a colour bar",
+    )
+    p.add_argument("--save", help="raw map as .npz (x, y[, z], status, margin, cable_margin[, tipping_margin])")
     p.add_argument("--json", help="summary as JSON")
     p.set_defaults(run=cmd_workspace)
 

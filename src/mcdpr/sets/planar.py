@@ -27,7 +27,8 @@ from mcdpr.sets.general import compute_wrench_set_nd
 from mcdpr.sets.polygon import PARALLEL_SINE, clean_cycle, convex_hull_polygon, edge_facets, order_counter_clockwise
 from mcdpr.sets.tensions import TensionSpace, tension_space
 from mcdpr.sets.wrench_set import RELATIVE_TOLERANCE, WrenchSet
-from mcdpr.statics.planar import E, as_poses, tipping_constraints, unit_vectors, wrench_matrix
+from mcdpr.statics.constraints import tipping_constraints
+from mcdpr.statics.planar import E, as_poses, unit_vectors, wrench_matrix
 
 Method = Literal["hull", "hsm"]
 ROUNDING = 1e-12
@@ -185,16 +186,24 @@ def _hull(robot: Robot, p: np.ndarray, tipping: bool) -> WrenchSet:
     return _from_cycle(cycle, normals, offsets, labels, tol, "hull")
 
 
-def compute_available_wrench_set(robot: Robot, pose, *, tipping: bool = True, method: Method = "hsm") -> WrenchSet:
-    """The available wrench set at one pose: ``A_2`` (default) or, with ``tipping=False``, ``A_1``.
+def compute_available_wrench_set(
+    robot: Robot, pose, *, tipping: bool = True, friction: bool | None = None, method: Method = "hsm"
+) -> WrenchSet:
+    """The available wrench set of any robot at one pose: ``A_2`` (default) or ``A_1``.
+
+    The one dispatcher of the per-pose wrench sets: the planar point mass takes the paper's
+    polygon routes of this module, every other kind the n-D routes of
+    `mcdpr.sets.general.compute_wrench_set_nd` (which also accept a planar point mass).
 
     Parameters
     ----------
     robot : Robot
-    pose : array_like, shape (2,)
-        Position of the end-effector P, m.
+    pose : array_like, shape (pose_dim,)
+        Position of the end-effector P, m (and its orientation for a rigid body, rad).
     tipping : bool
         Include the tipping constraints of the mobile bases (eqs. 19-20).
+    friction : bool, optional
+        Include the slip rows of bases with friction; default: the same as ``tipping``.
     method : {"hsm", "hull"}
         Hyperplane shifting or convex hull; both give the same polygon.
 
@@ -215,7 +224,7 @@ def compute_available_wrench_set(robot: Robot, pose, *, tipping: bool = True, me
     """
     if not robot.is_planar_point:
         # Spatial robots, rigid-body end-effectors, wheel slip: the n-D routes.
-        return compute_wrench_set_nd(robot, pose, tipping=tipping, method=method)
+        return compute_wrench_set_nd(robot, pose, tipping=tipping, friction=friction, method=method)
     p = _single_pose(robot, pose)
     if method == "hsm":
         return _hsm(robot, p, tipping)

@@ -13,7 +13,8 @@ from itertools import combinations
 import numpy as np
 
 from mcdpr.model.robot import Robot
-from mcdpr.statics.planar import as_poses, cross2, lever_arm, unit_vectors, weight_moments
+from mcdpr.statics.constraints import base_constraints
+from mcdpr.statics.planar import as_poses, unit_vectors
 
 
 @dataclass(frozen=True)
@@ -65,8 +66,9 @@ def polytope_vertices(A: np.ndarray, b: np.ndarray, *, tolerance: float) -> np.n
 def tension_space(robot: Robot, pose, base: int, *, tipping: bool = True) -> TensionSpace:
     """The tension space ``T_2,j`` (``T_1,j`` with ``tipping=False``) of base ``base`` at ``pose``.
 
-    Tipping rows (eqs. 15, 19-20) in tension coordinates: ``m_Crj ≥ 0`` reads
-    ``Σ_i t_ij (p − c_rj) × u_ij ≤ G_rj`` and ``m_Clj ≤ 0`` reads
+    Tipping rows (eqs. 15, 19-20) in tension coordinates: the rows ``C w_j ≤ d`` of
+    `mcdpr.statics.constraints.base_constraints` with ``w_j = W_j t_j``, that is ``(C W_j) t_j ≤ d``:
+    ``m_Crj ≥ 0`` reads ``Σ_i t_ij (p − c_rj) × u_ij ≤ G_rj`` and ``m_Clj ≤ 0`` reads
     ``−Σ_i t_ij (p − c_lj) × u_ij ≤ −G_lj``, with ``G = (g_j − c) × w_gj``.
     """
     P, single = as_poses(robot, pose)
@@ -83,12 +85,11 @@ def tension_space(robot: Robot, pose, base: int, *, tipping: bool = True) -> Ten
     rhs = [t_max, -t_min]
     labels = [f"t_max {n}" for n in names] + [f"t_min {n}" for n in names]
     if tipping and not spec.fixed:
-        G = weight_moments(robot)[base]
-        left = cross2(lever_arm(p, spec.left_contact), u)
-        right = cross2(lever_arm(p, spec.right_contact), u)
-        rows += [-left[None, :], right[None, :]]
-        rhs += [np.array([-G[0]]), np.array([G[1]])]
-        labels += [f"tipping {spec.name} left", f"tipping {spec.name} right"]
+        bc = base_constraints(robot, p, friction=False)
+        mine = bc.base == base
+        rows.append(bc.normals[mine] @ u.T)  # C_k · u_i: the row in base j's tensions
+        rhs.append(bc.offsets[mine])
+        labels += [label for label, m in zip(bc.labels, mine, strict=True) if m]
     A = np.vstack(rows)
     b = np.concatenate(rhs)
     # Relative to the robot's forces, like the wrench-set tolerance: an absolute floor (of 1 N)

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mcdpr.model.robot import Base, Robot
+from mcdpr.statics.planar import CONTACT_TOLERANCE, as_poses, norm
 from mcdpr.statics.platform import as_pose_array
 
 FRICTION_PYRAMID_FACES = 8
@@ -70,6 +71,46 @@ def support_polygon(base: Base) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class BaseRows:
+    """Every base condition of a robot as pose-independent rows: the one description that every
+    route reads (`base_constraints` evaluates it at poses, the compiled engines pack it).
+
+    Row ``k`` of base ``base[k]`` reads ``C_k(p) · w_j ≤ offset[k]`` with
+
+        C_k(p) = constant[k] + [axis[k] × (point[k] − p)]   (the bracket fills the force part)
+
+    A tipping row is a rotation about ``axis[k]`` (a unit vector) through ``point[k]``: a support
+    edge of a spatial base (``axis`` along the edge), a contact of a planar base (``axis`` normal
+    to the plane, ``∓z`` for the right/left contact, planar coordinates embedded as ``(x, y, 0)``);
+    its ``constant`` is ``−axis`` in the moment components (none for a point mass). A slip row has
+    ``axis = 0`` and a constant force row. ``kind[k]`` is ``"tipping"`` or ``"slip"``, ``labels[k]``
+    names the row. Shapes: ``constant`` (K, n), ``axis`` and ``point`` (K, 3), ``offset`` (K,).
+    """
+
+    base: np.ndarray
+    kind: tuple[str, ...]
+    labels: tuple[str, ...]
+    constant: np.ndarray
+    axis: np.ndarray
+    point: np.ndarray
+    offset: np.ndarray
+
+    def select(self, mask) -> BaseRows:
+        """The rows where ``mask`` is true."""
+        mask = np.asarray(mask, dtype=bool)
+        keep = np.flatnonzero(mask)
+        return BaseRows(
+            self.base[keep],
+            tuple(self.kind[k] for k in keep),
+            tuple(self.labels[k] for k in keep),
+            self.constant[keep],
+            self.axis[keep],
+            self.point[keep],
+            self.offset[keep],
+        )
+
+
+@dataclass(frozen=True)
 class BaseConstraints:
     """The rows ``normals[:, k] · w_j ≤ offsets[:, k]`` of every mobile base at N poses.
 
@@ -86,60 +127,127 @@ class BaseConstraints:
     labels: tuple[str, ...]
 
 
-def _planar_rows(robot: Robot, base: Base, p: np.ndarray, tipping: bool, friction: bool):
-    n = robot.wrench_dim
-    g = robot.gravity
-    w = np.array([0.0, -base.mass * g])
-    rows = []
-    if tipping:
-        for c, sign, side in ((base.left_contact, -1.0, "left"), (base.right_contact, 1.0, "right")):
-            G = (base.center_of_mass - c)[0] * w[1] - (base.center_of_mass - c)[1] * w[0]
-            r = p - c
-            row = np.zeros((len(p), n))
-            row[:, 0] = -r[:, 1]  # (p − c) × f = r_x f_y − r_y f_x
-            row[:, 1] = r[:, 0]
-            if n == 3:
-                row[:, 2] = 1.0
-            rows.append((sign * row, np.full(len(p), sign * G), "tipping", f"tipping {base.name} {side}"))
-    if friction and base.friction is not None:
-        mu = base.friction
-        for sx, name in ((1.0, "+x"), (-1.0, "-x")):
-            row = np.zeros((len(p), n))
-            row[:, 0] = sx
-            row[:, 1] = -mu
-            rows.append((row, np.full(len(p), mu * base.mass * g), "slip", f"slip {base.name} {name}"))
-    return rows
+def _embed(v: np.ndarray) -> np.ndarray:
+    """A point or vector of the robot's space in 3-D (planar ``(x, y)`` as ``(x, y, 0)``)."""
+    out = np.zeros(3)
+    out[: len(v)] = v
+    return out
 
 
-def _spatial_rows(robot: Robot, base: Base, p: np.ndarray, tipping: bool, friction: bool):
-    n = robot.wrench_dim
-    g = robot.gravity
-    w = np.array([0.0, 0.0, -base.mass * g])
-    rows = []
-    if tipping:
-        hull = support_polygon(base)
-        for k in range(len(hull)):
-            c, c_next = hull[k], hull[(k + 1) % len(hull)]
-            e = (c_next - c) / np.linalg.norm(c_next - c)
-            row = np.zeros((len(p), n))
-            row[:, :3] = np.cross(e, c - p)
-            if n == 6:
-                row[:, 3:] = -e
-            offset = -e @ np.cross(base.center_of_mass - c, w)
-            rows.append((row, np.full(len(p), offset), "tipping", f"tipping {base.name} edge {k + 1}"))
-    if friction and base.friction is not None:
-        mu, faces = base.friction, FRICTION_PYRAMID_FACES
-        inscribed = mu * np.cos(np.pi / faces)
-        for i in range(faces):
-            phi = 2 * np.pi * i / faces
-            row = np.zeros((len(p), n))
-            row[:, 0], row[:, 1], row[:, 2] = np.cos(phi), np.sin(phi), -inscribed
-            rows.append((row, np.full(len(p), inscribed * base.mass * g), "slip", f"slip {base.name} face {i + 1}"))
-    return rows
+def weight_moment(robot: Robot, base: Base, point, axis) -> float:
+    """``axis · [(g_j − c) × w_gj]``: the moment of base j's weight ``w_gj`` (down the vertical
+    axis: ``−y`` planar, ``−z`` spatial) about the axis through ``c``; the offsets of the tipping
+    rows are its negative."""
+    dim = len(base.center_of_mass)
+    w = np.zeros(3)
+    w[dim - 1] = -base.mass * robot.gravity
+    return float(np.asarray(axis) @ np.cross(_embed(base.center_of_mass) - _embed(np.asarray(point)), w))
+
+
+def _tipping_axes(base: Base):
+    """The tipping axes of a mobile base: ``(label, point, axis)`` for each contact (planar) or
+    support edge (spatial)."""
+    if len(base.center_of_mass) == 2:
+        # About the left contact the base tips anticlockwise (+z), about the right one clockwise.
+        return [
+            ("left", base.left_contact, np.array([0.0, 0.0, 1.0])),
+            ("right", base.right_contact, np.array([0.0, 0.0, -1.0])),
+        ]
+    hull = support_polygon(base)
+    out = []
+    for k in range(len(hull)):
+        c, c_next = hull[k], hull[(k + 1) % len(hull)]
+        out.append((f"edge {k + 1}", c, (c_next - c) / np.linalg.norm(c_next - c)))
+    return out
+
+
+def _slip_faces(base: Base):
+    """The slip rows' horizontal directions and friction factor: ``±x`` (exact) for a planar
+    base, the `FRICTION_PYRAMID_FACES` faces of the inscribed pyramid for a spatial one."""
+    if len(base.center_of_mass) == 2:
+        return [("+x", np.array([1.0])), ("-x", np.array([-1.0]))], 1.0
+    faces = FRICTION_PYRAMID_FACES
+    phis = 2 * np.pi * np.arange(faces) / faces
+    return [(f"face {i + 1}", np.array([np.cos(phi), np.sin(phi)])) for i, phi in enumerate(phis)], np.cos(
+        np.pi / faces
+    )
+
+
+def base_rows(robot: Robot, *, tipping: bool = True, friction: bool = True) -> BaseRows:
+    """The rows of every mobile base, pose-independent (`BaseRows`): tipping about each contact
+    or support edge (with ``tipping``) and slip (with ``friction``, bases with a friction
+    coefficient). Fixed bases have no rows. The one place every base condition is written."""
+    n, dim = robot.wrench_dim, robot.dim
+    base_of, kinds, labels, constants, axes, points, offsets = [], [], [], [], [], [], []
+
+    def add(j, kind, label, constant, axis, point, offset):
+        base_of.append(j)
+        kinds.append(kind)
+        labels.append(label)
+        constants.append(constant)
+        axes.append(axis)
+        points.append(point)
+        offsets.append(offset)
+
+    for j, base in enumerate(robot.bases):
+        if base.fixed:
+            continue
+        if tipping:
+            for where, c, axis in _tipping_axes(base):
+                constant = np.zeros(n)
+                if n > dim:  # the moment components: one (planar body, about z) or three
+                    constant[dim:] = -axis[2] if n == 3 else -axis
+                offset = -weight_moment(robot, base, c, axis)
+                add(j, "tipping", f"tipping {base.name} {where}", constant, axis, _embed(c), offset)
+        if friction and base.friction is not None:
+            faces, factor = _slip_faces(base)
+            mu = base.friction * factor
+            for where, h in faces:
+                # |horizontal ground force| ≤ μ N, N = m_j g + (vertical cable force): rows
+                # h · f_h − μ f_v ≤ μ m_j g.
+                constant = np.zeros(n)
+                constant[: dim - 1] = h
+                constant[dim - 1] = -mu
+                add(
+                    j,
+                    "slip",
+                    f"slip {base.name} {where}",
+                    constant,
+                    np.zeros(3),
+                    np.zeros(3),
+                    mu * base.mass * robot.gravity,
+                )
+    K = len(kinds)
+    return BaseRows(
+        np.array(base_of, dtype=np.intp),
+        tuple(kinds),
+        tuple(labels),
+        np.array(constants, dtype=float).reshape(K, n),
+        np.array(axes, dtype=float).reshape(K, 3),
+        np.array(points, dtype=float).reshape(K, 3),
+        np.array(offsets, dtype=float).reshape(K),
+    )
+
+
+def evaluate_rows(rows: BaseRows, positions: np.ndarray) -> np.ndarray:
+    """The normals ``C_k(p)`` of ``rows`` at reference points ``positions`` (N, dim): (N, K, n).
+
+    A point within `CONTACT_TOLERANCE` of a row's axis point is on it: its lever arm is zero,
+    so that the row reads ``constant · w ≤ offset`` whatever the rounding.
+    """
+    N, dim = positions.shape
+    arm = rows.point[None, :, :dim] - positions[:, None, :]  # (N, K, dim)
+    on = norm(arm) <= CONTACT_TOLERANCE  # no overflow of the squares far away
+    arm = np.where(on[..., None], 0.0, arm)
+    arm3 = np.zeros((N, len(rows.offset), 3))
+    arm3[..., :dim] = arm
+    normals = np.broadcast_to(rows.constant, (N, *rows.constant.shape)).copy()
+    normals[..., :dim] += np.cross(rows.axis[None], arm3)[..., :dim]
+    return normals
 
 
 def base_constraints(robot: Robot, poses, *, tipping: bool = True, friction: bool = True) -> BaseConstraints:
-    """The tipping rows (and, with ``friction``, the slip rows) of every mobile base.
+    """The tipping rows (and, with ``friction``, the slip rows) of every mobile base at poses.
 
     Parameters
     ----------
@@ -150,24 +258,49 @@ def base_constraints(robot: Robot, poses, *, tipping: bool = True, friction: boo
     Returns
     -------
     BaseConstraints
-        With a leading pose axis of length N (none for one pose).
+        `base_rows` evaluated at the poses (`evaluate_rows`), with a leading pose axis of
+        length N (none for one pose).
     """
     P, single = as_pose_array(robot, poses)
-    p = P[:, : robot.dim]
-    make = _planar_rows if robot.dim == 2 else _spatial_rows
-    normals, offsets, owner, kinds, labels = [], [], [], [], []
-    for j, base in enumerate(robot.bases):
-        if base.fixed:
-            continue
-        for row, offset, kind, label in make(robot, base, p, tipping, friction):
-            normals.append(row)
-            offsets.append(offset)
-            owner.append(j)
-            kinds.append(kind)
-            labels.append(label)
-    n = robot.wrench_dim
-    N_ = np.stack(normals, axis=1) if normals else np.zeros((len(P), 0, n))
-    D_ = np.stack(offsets, axis=1) if offsets else np.zeros((len(P), 0))
+    rows = base_rows(robot, tipping=tipping, friction=friction)
+    N_ = evaluate_rows(rows, P[:, : robot.dim])
+    D_ = np.broadcast_to(rows.offset, (len(P), len(rows.offset))).copy()
     if single:
         N_, D_ = N_[0], D_[0]
-    return BaseConstraints(N_, D_, np.array(owner, dtype=np.intp), tuple(kinds), tuple(labels))
+    return BaseConstraints(N_, D_, rows.base, rows.kind, rows.labels)
+
+
+@dataclass(frozen=True)
+class TippingConstraints:
+    """Tipping constraints of a planar point mass as half-planes in force space:
+    ``normals[k] · f_j ≤ offsets[k]``.
+
+    Constraint ``k`` belongs to base ``base[k]`` and is about its ``side[k]`` contact ("left" or
+    "right"); ``f_j`` is the force that base's cables apply on the end-effector. ``normals`` are
+    the unit vectors ``e_rj = E r_rj`` and ``e_lj = −E r_lj`` of eq. (31), shape (N, T, 2), and
+    ``offsets`` the shifts ``G / ‖p − c‖``, shape (N, T). A pose on a contact point has a zero
+    normal there and the constraint reads ``0 ≤ offset``.
+    """
+
+    normals: np.ndarray
+    offsets: np.ndarray
+    base: np.ndarray
+    side: tuple[str, ...]
+
+
+def tipping_constraints(robot: Robot, poses) -> TippingConstraints:
+    """Tipping half-planes of every mobile base of a planar robot at each pose (design notes,
+    section 2): the tipping rows of `base_constraints`, ``(p − c_rj) × f_j ≤ G_rj`` and
+    ``(p − c_lj) × f_j ≥ G_lj``, divided by ``‖p − c‖`` (eqs. 27-31)."""
+    P, single = as_poses(robot, poses)
+    bc = base_constraints(robot, P, friction=False)
+    n = bc.normals[..., :2]  # the force part; a planar body's moment column is not a force
+    length = norm(n)
+    safe = np.where(length > 0, length, 1.0)
+    normals = np.where((length > 0)[..., None], n / safe[..., None], 0.0)
+    # On the contact itself the constraint does not depend on f: keep the sign of its offset.
+    offsets = np.where(length > 0, bc.offsets / safe, np.sign(bc.offsets))
+    side = tuple(label.rsplit(" ", 1)[1] for label in bc.labels)
+    if single:
+        normals, offsets = normals[0], offsets[0]
+    return TippingConstraints(normals, offsets, bc.base, side)

@@ -1,4 +1,7 @@
-"""Statics of a planar MCDPR: the wrench matrix and the tipping constraints of the bases.
+"""Statics of a planar MCDPR: the wrench matrix and the tipping moments of the bases (eq. 15).
+
+The tipping constraints as rows (and their half-planes, `tipping_constraints`) are built by
+`mcdpr.statics.constraints`, for every robot kind.
 
 Conventions (design notes, section 1): ``u_s`` is the unit vector from the end-effector P to the
 exit point of cable ``s``; a cable pulls P with ``t_s u_s``; ``f = W t`` is the force of all
@@ -10,8 +13,6 @@ returns arrays with a leading pose axis of length N (none for a single pose).
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -193,57 +194,3 @@ def is_stable(robot: Robot, poses, tensions, *, tolerance: float = 0.0) -> np.nd
     fixed = np.array([b.fixed for b in robot.bases])
     ok = (m[..., 0] <= tolerance) & (m[..., 1] >= -tolerance)
     return ok | fixed
-
-
-@dataclass(frozen=True)
-class TippingConstraints:
-    """Tipping constraints as half-planes in force space: ``normals[k] · f_j ≤ offsets[k]``.
-
-    Constraint ``k`` belongs to base ``base[k]`` and is about its ``side[k]`` contact ("left" or
-    "right"); ``f_j`` is the force that base's cables apply on the end-effector. ``normals`` are
-    the unit vectors ``e_rj = E r_rj`` and ``e_lj = −E r_lj`` of eq. (31), shape (N, T, 2), and
-    ``offsets`` the shifts ``G / ‖p − c‖``, shape (N, T). A pose on a contact point has a zero
-    normal there and the constraint reads ``0 ≤ offset``.
-    """
-
-    normals: np.ndarray
-    offsets: np.ndarray
-    base: np.ndarray
-    side: tuple[str, ...]
-
-
-def tipping_constraints(robot: Robot, poses) -> TippingConstraints:
-    """Tipping half-planes of every mobile base at each pose (design notes, section 2).
-
-    ``(p − c_rj) × f_j ≤ G_rj`` and ``(p − c_lj) × f_j ≥ G_lj``, divided by ``‖p − c‖``
-    (eqs. 27-31).
-    """
-    P, single = as_poses(robot, poses)
-    G = weight_moments(robot)
-    normals, offsets, owner, sides = [], [], [], []
-    for j, base in enumerate(robot.bases):
-        if base.fixed:
-            continue
-        for k, (c, sign, side) in enumerate(((base.left_contact, -1.0, "left"), (base.right_contact, 1.0, "right"))):
-            r = lever_arm(P, c)
-            length = norm(r)
-            scale = np.where(length > 0, 1.0 / np.where(length > 0, length, 1.0), 0.0)
-            n = sign * (r @ E.T) * scale[:, None]
-            # On the contact itself the constraint does not depend on f: keep its sign only.
-            d = np.where(length > 0, sign * G[j, k] * scale, np.sign(sign * G[j, k]))
-            normals.append(n)
-            offsets.append(d)
-            owner.append(j)
-            sides.append(side)
-    if normals:
-        N_ = np.stack(normals, axis=1)
-        D_ = np.stack(offsets, axis=1)
-    else:
-        N_ = np.zeros((len(P), 0, 2))
-        D_ = np.zeros((len(P), 0))
-    return TippingConstraints(
-        normals=_maybe_squeeze(N_, single),
-        offsets=_maybe_squeeze(D_, single),
-        base=np.array(owner, dtype=np.intp),
-        side=tuple(sides),
-    )

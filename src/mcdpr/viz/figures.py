@@ -130,6 +130,17 @@ def figure_6(robot: Robot, pose):
     return fig
 
 
+def figure_margin_map(robot: Robot, wmap, *, field: str = "margin"):
+    """A planar map's capacity margin as a heat map with a colour bar (`plots.plot_margin_map`)."""
+    fig, axes = _new(1, width=7.6, height=4.6)
+    plots.plot_margin_map(wmap, ax=axes[0], robot=robot if robot.is_planar_point else None, field=field)
+    if not robot.is_planar_point:
+        plot_footprints(robot, ax=axes[0])
+    axes[0].set_title(f"{robot.name}: capacity margin (black line: margin 0)", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
 def figure_7b(robot: Robot, wmap=None, *, resolution=(500, 300)):
     """Fig. 7b: the wrench-feasible workspace in three classes."""
     from mcdpr.analysis.workspace import compute_workspace
@@ -251,11 +262,19 @@ def plot_footprints(robot: Robot, *, ax):
     return artists
 
 
-def figure_volume_slices(robot: Robot, vmap, heights=None):
-    """Horizontal slices of a `VolumeMap` at a few heights (default: four, evenly spread)."""
+def figure_volume_slices(robot: Robot, vmap, heights=None, *, show: str = "class"):
+    """Horizontal slices of a `VolumeMap` at a few heights (default: four, evenly spread).
+
+    ``show="class"``: the workspace classes; ``show="margin"``: the capacity margin on ``A_2``,
+    one colour scale and colour bar for every slice.
+    """
     import matplotlib.pyplot as plt
     from matplotlib.patches import Patch
 
+    if show not in ("class", "margin"):
+        raise ValueError(f"unknown show {show!r}; expected 'class' or 'margin'")
+    if show == "margin":
+        return _margin_slices(robot, vmap, heights)
     if heights is None:
         heights = np.quantile(vmap.z, [0.15, 0.4, 0.65, 0.9])
     e = vmap.extent
@@ -293,6 +312,63 @@ def figure_volume_slices(robot: Robot, vmap, heights=None):
     angles = "" if len(vmap.orientation) == 0 else f", orientation {np.round(vmap.orientation, 3).tolist()} rad"
     fig.suptitle(f"{robot.name}: workspace slices{angles}", fontsize=10)
     fig.tight_layout(rect=(0, 0.07, 1, 0.95))
+    return fig
+
+
+def _margin_slices(robot: Robot, vmap, heights):
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import TwoSlopeNorm
+    from matplotlib.patches import Patch
+
+    if heights is None:
+        heights = np.quantile(vmap.z, [0.15, 0.4, 0.65, 0.9])
+    e = vmap.extent
+    aspect = (e[3] - e[2]) / (e[1] - e[0])
+    fig, axes = plt.subplots(
+        1, len(heights), figsize=(3.2 * len(heights) + 1.0, 3.2 * aspect + 1.2), squeeze=False, layout="constrained"
+    )
+    values = vmap.margin
+    finite = np.isfinite(values)
+    low = float(values[finite].min()) if finite.any() else -1.0
+    high = float(values[finite].max()) if finite.any() else 1.0
+    span = max(abs(low), abs(high), 1e-12)
+    norm = TwoSlopeNorm(vcenter=0.0, vmin=min(low, -1e-3 * span), vmax=max(high, 1e-3 * span))
+    cmap = plt.get_cmap("RdYlGn").with_extremes(bad=plots.EMPTY_SET_COLOUR)
+    image = None
+    for ax, z in zip(axes[0], heights, strict=True):
+        sl = vmap.slice_at(z)
+        k = int(np.argmin(np.abs(vmap.z - z)))
+        image = ax.imshow(
+            np.ma.masked_invalid(sl.margin),
+            origin="lower",
+            extent=sl.extent,
+            cmap=cmap,
+            norm=norm,
+            interpolation="nearest",
+            aspect="equal",
+        )
+        here = np.isfinite(sl.margin)
+        if min(sl.margin.shape) >= 2 and here.any() and sl.margin[here].min() < 0 < sl.margin[here].max():
+            ax.contour(sl.x, sl.y, np.where(here, sl.margin, low - span), levels=[0.0], colors="k", linewidths=0.8)
+        plot_footprints(robot, ax=ax)
+        ax.set_xlim(sl.extent[0], sl.extent[1])
+        ax.set_ylim(sl.extent[2], sl.extent[3])
+        ax.set_title(f"z = {vmap.z[k]:.2f} m", fontsize=9)
+        ax.set_xlabel("x (m)", fontsize=8)
+        ax.tick_params(labelsize=7)
+    axes[0][0].set_ylabel("y (m)", fontsize=8)
+    bar = fig.colorbar(image, ax=list(axes[0]), shrink=0.9, pad=0.01, aspect=15)
+    bar.set_label(plots.MARGIN_TEXT["margin"], fontsize=8)
+    bar.ax.tick_params(labelsize=7)
+    if (~finite).any():
+        fig.legend(
+            handles=[Patch(color=plots.EMPTY_SET_COLOUR, label="empty set: a base tips whatever the tensions")],
+            loc="outside lower center",
+            fontsize=8,
+            frameon=False,
+        )
+    angles = "" if len(vmap.orientation) == 0 else f", orientation {np.round(vmap.orientation, 3).tolist()} rad"
+    fig.suptitle(f"{robot.name}: capacity margin in slices{angles} (black line: margin 0)", fontsize=10)
     return fig
 
 

@@ -280,6 +280,76 @@ def plot_workspace(wmap, *, ax=None, robot: Robot | None = None, legend=True):
     return artists
 
 
+MARGIN_TEXT = {
+    "margin": "capacity margin on A_2 (N)",
+    "cable_margin": "capacity margin on A_1, cables only (N)",
+    "tipping_margin": "capacity margin with tipping, no slip (N)",
+}
+EMPTY_SET_COLOUR = "#9a9a9a"
+
+
+def plot_margin_map(wmap, *, ax=None, robot: Robot | None = None, field: str = "margin", colorbar=True):
+    """A map's capacity margin as a heat map with a colour bar (N), its zero level as a black line.
+
+    ``field`` is ``"margin"`` (on ``A_2``), ``"cable_margin"`` (on ``A_1``) or
+    ``"tipping_margin"``. Red is negative (R not inside the set), green positive; grey cells have
+    an empty set (margin ``-inf``: a base tips whatever the tensions).
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import TwoSlopeNorm
+    from matplotlib.patches import Patch
+
+    if field not in MARGIN_TEXT:
+        raise ValueError(f"unknown margin {field!r}; expected one of {sorted(MARGIN_TEXT)}")
+    values = getattr(wmap, field)
+    if values is None:
+        raise ValueError(f"this map has no {field}")
+    ax = _axes(ax)
+    finite = np.isfinite(values)
+    low = float(values[finite].min()) if finite.any() else -1.0
+    high = float(values[finite].max()) if finite.any() else 1.0
+    span = max(abs(low), abs(high), 1e-12)
+    norm = TwoSlopeNorm(vcenter=0.0, vmin=min(low, -1e-3 * span), vmax=max(high, 1e-3 * span))
+    cmap = plt.get_cmap("RdYlGn").with_extremes(bad=EMPTY_SET_COLOUR)
+    image = ax.imshow(
+        np.ma.masked_invalid(values),
+        origin="lower",
+        extent=wmap.extent[:4],
+        cmap=cmap,
+        norm=norm,
+        interpolation="nearest",
+        aspect="equal",
+    )
+    artists = [image]
+    if min(values.shape) >= 2 and finite.any() and low < 0 < high:
+        filled = np.where(finite, values, low - span)
+        artists.append(
+            ax.contour(np.asarray(wmap.x), np.asarray(wmap.y), filled, levels=[0.0], colors="k", linewidths=0.9)
+        )
+    if robot is not None:
+        artists += plot_robot(robot, ax=ax)
+        ax.set_xlim(wmap.extent[0], wmap.extent[1])
+        ax.set_ylim(min(wmap.extent[2], -0.05), wmap.extent[3])
+    if colorbar:
+        bar = ax.figure.colorbar(image, ax=ax, shrink=0.85, pad=0.02)
+        bar.set_label(MARGIN_TEXT[field], fontsize=8)
+        bar.ax.tick_params(labelsize=7)
+        artists.append(bar)
+    if (~finite).any():
+        artists.append(
+            ax.legend(
+                handles=[Patch(color=EMPTY_SET_COLOUR, label="empty set: a base tips whatever the tensions")],
+                loc="upper center",
+                fontsize=8,
+                bbox_to_anchor=(0.5, -0.12),
+                frameon=False,
+            )
+        )
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    return artists
+
+
 def plot_tilt(result, *, ax=None, tilt_threshold_deg: float = TILT_THRESHOLD_DEG):
     """Tilt of each base against time along a simulated trajectory; returns the artists."""
     import matplotlib.pyplot as plt
