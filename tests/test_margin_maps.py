@@ -224,3 +224,34 @@ def test_show_margin_draws_a_colour_bar(four_cables):
     fig = figure_volume_slices(robot, vmap, show="margin")
     assert any("capacity margin" in ax.get_ylabel() for ax in fig.axes)
     plt.close(fig)
+
+
+def test_trajectory_of_a_spatial_robot_gives_both_margins(tmp_path, capsys):
+    path = str(mcdpr.example_path("four_bases_eight_cables"))
+    robot = mcdpr.load_robot(path)
+    poses = np.array([[0.0, 0.0, 0.5], [0.3, 0.2, 0.9], [0.6, 0.4, 1.3], [0.9, 0.6, 1.7]])
+    poses = np.hstack([poses, np.zeros((4, 1)), np.full((4, 1), 0.05), np.zeros((4, 1))])  # a 6-DoF platform
+    src = tmp_path / "path.csv"
+    src.write_text(
+        "x,y,z,roll,pitch,yaw,t\n"
+        + "".join(",".join(repr(float(v)) for v in [*p, k]) + "\n" for k, p in enumerate(poses))
+    )
+    out_csv, out_json, png = tmp_path / "t.csv", tmp_path / "t.json", tmp_path / "t.png"
+    argv = ["trajectory", path, str(src), "--csv", str(out_csv), "--json", str(out_json), "-o", str(png)]
+    assert main(argv) == 0
+    assert "smallest cable margin" in capsys.readouterr().out
+    import csv
+
+    rows = list(csv.DictReader(open(out_csv)))
+    assert list(rows[0])[:8] == ["index", "x", "y", "z", "roll", "pitch", "yaw", "t"]
+    waypoints = json.loads(out_json.read_text())["waypoints"]
+    for k in (0, 1):  # the independent route on two waypoints
+        expected = per_pose_margins(robot, poses[k])
+        for field, value in expected.items():
+            assert float(rows[k][field]) == pytest.approx(value, abs=1e-7 * robot.force_scale)
+            assert waypoints[k][field] == pytest.approx(value, abs=1e-7 * robot.force_scale)
+    ev = mcdpr.evaluate(robot, poses)
+    assert [r["status"] for r in rows] == ev.status_labels.tolist()
+    assert len(set(ev.status_labels)) >= 2
+    assert png.stat().st_size > 0
+    assert "nan" not in out_csv.read_text().lower()

@@ -17,6 +17,7 @@ from mcdpr.analysis.tension_distribution import TensionDistribution, distribute_
 from mcdpr.errors import McdprError
 from mcdpr.model.robot import Robot, inertial_wrenches
 from mcdpr.statics.planar import as_poses
+from mcdpr.statics.platform import as_pose_array, pose_columns
 from mcdpr.status import Status
 
 
@@ -60,16 +61,18 @@ class TrajectoryAnalysis:
 
     Attributes
     ----------
-    poses : ndarray, shape (N, 2)
-        Waypoints, m.
+    poses : ndarray, shape (N, pose_dim)
+        Waypoints, m (and rad for a rigid body's angles).
     times : ndarray of shape (N,) or None
         Waypoint times, s, when the path gives them.
     evaluation : Evaluation
         Margins and classes (`mcdpr.evaluate`).
-    stabilising : TensionDistribution
+    stabilising : TensionDistribution or None
         Tensions that keep every base down (`mcdpr.distribute_tensions`); feasible exactly
-        where the status is "feasible" (up to round-off at the boundary).
-    cable_limited : TensionDistribution
+        where the status is "feasible" (up to round-off at the boundary). None for robots other
+        than the planar point mass (the tension distribution is planar), whose trajectories give
+        the margins and classes only.
+    cable_limited : TensionDistribution or None
         Tensions within the cable limits only (``tipping=False``): what the cables would have
         to pull where no stabilising tensions exist; their contact forces show the lifting wheel.
     accelerations : ndarray of shape (N, 2) or None
@@ -82,8 +85,8 @@ class TrajectoryAnalysis:
     poses: np.ndarray
     times: np.ndarray | None
     evaluation: Evaluation
-    stabilising: TensionDistribution
-    cable_limited: TensionDistribution
+    stabilising: TensionDistribution | None
+    cable_limited: TensionDistribution | None
     accelerations: np.ndarray | None = None
     dynamic: Evaluation | None = None
 
@@ -95,8 +98,16 @@ class TrajectoryAnalysis:
         return self.evaluation.status
 
     @property
+    def has_tensions(self) -> bool:
+        """Whether tensions and contact forces were computed (planar point-mass robots)."""
+        return self.stabilising is not None
+
+    @property
     def tension_source(self) -> tuple[str, ...]:
-        """Per waypoint: "stabilising", "cable_limits" or "none" (the cables cannot hold it)."""
+        """Per waypoint: "stabilising", "cable_limits" or "none" (the cables cannot hold it);
+        "not computed" for robots without a tension distribution."""
+        if not self.has_tensions:
+            return ("not computed",) * len(self)
         return tuple(
             "stabilising" if s else ("cable_limits" if c else "none")
             for s, c in zip(self.stabilising.feasible, self.cable_limited.feasible, strict=True)
@@ -144,8 +155,9 @@ class TrajectoryAnalysis:
 
     @property
     def reasons(self) -> tuple[str, ...]:
-        """Why no stabilising tensions exist at each waypoint ("" where they do)."""
-        return self.stabilising.reasons
+        """Why no stabilising tensions exist at each waypoint ("" where they do, or where no
+        tension distribution was computed)."""
+        return self.stabilising.reasons if self.has_tensions else ("",) * len(self)
 
 
 def analyse_trajectory(robot: Robot, path, *, times=None) -> TrajectoryAnalysis:
@@ -154,8 +166,10 @@ def analyse_trajectory(robot: Robot, path, *, times=None) -> TrajectoryAnalysis:
     Parameters
     ----------
     robot : Robot
-    path : array_like, shape (N, 2)
-        Waypoints of the end-effector, m.
+    path : array_like, shape (N, pose_dim)
+        Waypoints of the end-effector: positions, m, and for a rigid body its angles, rad
+        (`mcdpr.statics.platform`). Every robot kind gives margins and classes; the planar point
+        mass also tensions and contact forces.
     times : array_like, shape (N,), optional
         Times of the waypoints, s, increasing.
 
@@ -174,22 +188,23 @@ def analyse_trajectory(robot: Robot, path, *, times=None) -> TrajectoryAnalysis:
     >>> report.tension_source
     ('stabilising', 'stabilising', 'cable_limits', 'cable_limits')
     """
-    P, _ = as_poses(robot, path)
+    P, _ = as_poses(robot, path) if robot.is_planar_point else as_pose_array(robot, path)
     if times is not None:
         times = np.asarray(times, float).reshape(-1)
         if len(times) != len(P) or not np.isfinite(times).all():
             raise McdprError("times must be finite, one per waypoint")
         if np.any(np.diff(times) <= 0):
             raise McdprError("times must be increasing")
+    planar = robot.is_planar_point
     acc = dynamic = None
-    if times is not None:
+    if times is not None and planar:
         acc, dynamic = evaluate_dynamics(robot, times, P)
     return TrajectoryAnalysis(
         poses=P,
         times=times,
         evaluation=evaluate(robot, P),
-        stabilising=distribute_tensions(robot, P),
-        cable_limited=distribute_tensions(robot, P, tipping=False),
+        stabilising=distribute_tensions(robot, P) if planar else None,
+        cable_limited=distribute_tensions(robot, P, tipping=False) if planar else None,
         accelerations=acc,
         dynamic=dynamic,
     )
@@ -219,8 +234,20 @@ def _cell(value) -> str:
 
 def trajectory_table(robot: Robot, report: TrajectoryAnalysis) -> tuple[list[str], list[list[str]]]:
     """Header and rows of the per-waypoint table (CSV): empty cells where nothing exists."""
-    header = ["index", "x", "y"] + (["t"] if report.times is not None else [])
-    header += ["status", "margin", "cable_margin"]
+    ev = report.evaluation
+    header = ["index", *pose_columns(robot)] + (["t"] if report.times is not None else [])
+    header += ["status", "margin", "cable_margin"] + (["tipping_margin"] if ev.tipping_margin is not None else [])
+    if not report.has_tensions:
+        rows = []
+        for k in range(len(report)):
+            row = [str(k), *(format_float(v) for v in report.poses[k])]
+            if report.times is not None:
+                row.append(format_float(report.times[k]))
+            row += [str(ev.status_labels[k]), format_float(ev.margin[k]), format_float(ev.cable_margin[k])]
+            if ev.tipping_margin is not None:
+                row.append(format_float(ev.tipping_margin[k]))
+            rows.append(row)
+        return header, rows
     timed = report.dynamic is not None
     header += ["ax", "ay", "dynamic_status", "dynamic_margin", "dynamic_only"] if timed else []
     header += ["tensions"]
@@ -228,7 +255,6 @@ def trajectory_table(robot: Robot, report: TrajectoryAnalysis) -> tuple[list[str
     mobile = [j for j, b in enumerate(robot.bases) if not b.fixed]
     header += [f"N_{robot.bases[j].name}_{side}" for j in mobile for side in ("left", "right")]
     header += ["reason"]
-    ev = report.evaluation
     tensions = report.tensions
     forces = report.contact_forces
     rows = []
@@ -271,14 +297,22 @@ def trajectory_json(robot: Robot, report: TrajectoryAnalysis) -> dict:
     mobile = [j for j, b in enumerate(robot.bases) if not b.fixed]
     waypoints = []
     for k in range(len(report)):
+        point = {
+            "index": k,
+            "pose": report.poses[k].tolist(),
+            **({"t": float(report.times[k])} if report.times is not None else {}),
+            "status": str(ev.status_labels[k]),
+            "margin": finite_or_text(float(ev.margin[k])),
+            "cable_margin": finite_or_text(float(ev.cable_margin[k])),
+        }
+        if ev.tipping_margin is not None:
+            point["tipping_margin"] = finite_or_text(float(ev.tipping_margin[k]))
+        if not report.has_tensions:
+            waypoints.append(point)
+            continue
         waypoints.append(
             {
-                "index": k,
-                "pose": report.poses[k].tolist(),
-                **({"t": float(report.times[k])} if report.times is not None else {}),
-                "status": str(ev.status_labels[k]),
-                "margin": finite_or_text(float(ev.margin[k])),
-                "cable_margin": finite_or_text(float(ev.cable_margin[k])),
+                **point,
                 **(
                     {
                         "acceleration": report.accelerations[k].tolist(),
@@ -307,5 +341,6 @@ def trajectory_json(robot: Robot, report: TrajectoryAnalysis) -> dict:
         "first_tipping": report.first_tipping,
         "first_not_feasible": report.first_not_feasible,
         **({"first_dynamically_infeasible_only": report.first_dynamic_only} if report.dynamic is not None else {}),
+        "pose_columns": list(pose_columns(robot)),
         "waypoints": waypoints,
     }

@@ -281,15 +281,18 @@ def cmd_figures(args) -> int:
     return 0
 
 
-def _read_path(path):
-    """Waypoints (N, 2) and their times (or None) from a CSV with header x,y and optional t."""
+def _read_path(path, columns=("x", "y")):
+    """Waypoints (N, len(columns)) and their times (or None) from a CSV with header ``columns``
+    (x,y for a planar point mass) and optional t."""
     from mcdpr._files import read_points_csv
     from mcdpr.errors import McdprError
 
-    poses, extra = read_points_csv(path, ("x", "y"))
+    poses, extra = read_points_csv(path, tuple(columns))
     unknown = sorted(set(extra) - {"t"})
     if unknown:
-        raise McdprError(f"{path}: line 1: unknown column {unknown[0]!r}; expected x,y and optionally t")
+        raise McdprError(
+            f"{path}: line 1: unknown column {unknown[0]!r}; expected {','.join(columns)} and optionally t"
+        )
     times = extra.get("t")
     if times is not None and len(times) > 1 and (times[1:] <= times[:-1]).any():
         k = int((times[1:] <= times[:-1]).argmax()) + 3
@@ -301,9 +304,13 @@ def _poses_in(robot, path, poses):
     """Validate the poses of a file, naming the file in the error."""
     from mcdpr.errors import PoseError
     from mcdpr.statics.planar import as_poses
+    from mcdpr.statics.platform import cable_directions
 
     try:
-        as_poses(robot, poses)
+        if robot.is_planar_point:
+            as_poses(robot, poses)
+        else:
+            cable_directions(robot, poses)  # shape, finite values, no cable on its exit point
     except PoseError as error:
         raise PoseError(f"{path}: {error}") from None
 
@@ -318,24 +325,36 @@ def cmd_trajectory(args) -> int:
     for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.csv, (".csv",)), (args.json, (".json",))):
         if path:
             check_output_path(path, suffixes)
-    poses, times = _read_path(args.path)
+    from mcdpr.statics.platform import pose_columns
+
+    poses, times = _read_path(args.path, pose_columns(robot))
     _poses_in(robot, args.path, poses)
     report = analyse_trajectory(robot, poses, times=times)
     counts = report.evaluation.counts()
     print(f"{robot.name}: {len(report)} waypoints: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
+
+    def at(k):
+        return "(" + ", ".join(f"{v:g}" for v in poses[k]) + ")"
+
     margin = report.evaluation.margin
     k_min = int(margin.argmin())
-    print(f"  smallest margin {margin[k_min]:.6g} N at waypoint {k_min} ({poses[k_min, 0]:g}, {poses[k_min, 1]:g})")
-    forces = report.stabilising.contact_forces
-    if forces.count():
-        print(f"  smallest contact force with stabilising tensions: {forces.min():.6g} N")
+    print(f"  smallest margin {margin[k_min]:.6g} N at waypoint {k_min} {at(k_min)}")
+    cable_margin = report.evaluation.cable_margin
+    k_cable = int(cable_margin.argmin())
+    if not robot.is_planar_point:
+        print(f"  smallest cable margin {cable_margin[k_cable]:.6g} N at waypoint {k_cable} {at(k_cable)}")
+    if report.has_tensions:
+        forces = report.stabilising.contact_forces
+        if forces.count():
+            print(f"  smallest contact force with stabilising tensions: {forces.min():.6g} N")
     first = report.first_tipping
     if first is None:
         print("  no waypoint where a base would tip")
     else:
         when = f", t = {times[first]:g} s" if times is not None else ""
-        print(f"  first waypoint where a base would tip: {first} ({poses[first, 0]:g}, {poses[first, 1]:g}){when}")
-        print(f"    {report.reasons[first]}")
+        print(f"  first waypoint where a base would tip: {first} {at(first)}{when}")
+        if report.reasons[first]:
+            print(f"    {report.reasons[first]}")
     other = report.first_not_feasible
     if other is not None and other != first:
         print(f"  first waypoint that is not feasible: {other} ({report.evaluation.status_labels[other]})")
@@ -362,9 +381,10 @@ def cmd_trajectory(args) -> int:
         write_text(args.json, dumps_json(trajectory_json(robot, report)))
         print(f"  json: {args.json}")
     if args.output:
-        from mcdpr.viz.figures import figure_trajectory
+        from mcdpr.viz.figures import figure_margins_along_path, figure_trajectory
 
-        write_figure(lambda: figure_trajectory(robot, report), args.output)
+        figure = figure_trajectory if report.has_tensions else figure_margins_along_path
+        write_figure(lambda: figure(robot, report), args.output)
         print(f"  figure: {args.output}")
     return 0
 
@@ -685,7 +705,10 @@ def register(sub) -> None:
 
     p = sub.add_parser("trajectory", help="status, margins, tensions and contact forces along a path")
     p.add_argument("robot")
-    p.add_argument("path", help="CSV with header x,y (and optionally t, s)")
+    p.add_argument(
+        "path",
+        help="CSV with the pose columns (x,y for a planar point mass; x,y,z,roll,pitch,yaw ...) and optionally t",
+    )
     p.add_argument("-o", "--output", help="figure: path over the workspace map, tension and contact-force profiles")
     p.add_argument("--csv", help="per-waypoint table as CSV")
     p.add_argument("--json", help="per-waypoint results as JSON")

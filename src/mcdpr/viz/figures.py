@@ -372,6 +372,35 @@ def _margin_slices(robot: Robot, vmap, heights):
     return fig
 
 
+def figure_margins_along_path(robot: Robot, report):
+    """Both capacity margins (and the margin without slip) along a path of any robot kind, the
+    waypoints shaded by class. Returns the Figure."""
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
+
+    ev = report.evaluation
+    s = report.times if report.times is not None else np.arange(len(report))
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    ax.plot(s, ev.cable_margin, "-o", color="0.35", lw=1.2, ms=3, label="cable margin (A_1)")
+    if ev.tipping_margin is not None:
+        ax.plot(s, ev.tipping_margin, "--", color="#1f5fbf", lw=1.2, label="margin with tipping, no slip")
+    ax.plot(s, ev.margin, "-o", color="k", lw=1.6, ms=3, label="margin (A_2)")
+    ax.axhline(0.0, color="k", lw=0.6)
+    half = 0.5 * (s[1] - s[0]) if len(s) > 1 else 0.5
+    for i in range(len(s)):
+        if report.status[i] != Status.FEASIBLE:
+            ax.axvspan(s[i] - half, s[i] + half, color=STATUS_COLOURS[Status(int(report.status[i]))], alpha=0.15, lw=0)
+    shown = [c for c in legend_classes(ev.tipping_margin is not None) if c != Status.FEASIBLE]
+    handles, _ = ax.get_legend_handles_labels()
+    handles += [Patch(color=STATUS_COLOURS[c], alpha=0.3, label=f"shaded: {STATUS_TEXT[c]}") for c in shown]
+    ax.legend(handles=handles, fontsize=7, loc="best")
+    ax.set_xlabel("time (s)" if report.times is not None else "waypoint")
+    ax.set_ylabel("capacity margin (N)")
+    ax.set_title(f"{robot.name}: capacity margins along the path", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
 def figure_trajectory(robot: Robot, report, *, resolution: tuple[int, int] = (220, 120)):
     """The path over the workspace map, and the tension and contact-force profiles.
 
