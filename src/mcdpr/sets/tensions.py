@@ -8,11 +8,11 @@ bases' tension spaces, each a box ``[t_min, t_max]^{q_j}`` cut by at most two ha
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import combinations
 
 import numpy as np
 
 from mcdpr.model.robot import Robot
+from mcdpr.sets.polytope import vertices_of_inequalities
 from mcdpr.statics.constraints import base_constraints
 from mcdpr.statics.planar import as_poses, unit_vectors
 
@@ -44,23 +44,9 @@ class TensionSpace:
 
 
 def polytope_vertices(A: np.ndarray, b: np.ndarray, *, tolerance: float) -> np.ndarray:
-    """Vertices of the bounded polytope ``{x : A x ≤ b}`` by enumerating active sets.
-
-    Exact and simple for the small dimensions of one base (a few cables). Vertices closer than
-    ``tolerance`` (in the units of x) are merged.
-    """
-    m, k = A.shape
-    found = []
-    row_scale = np.maximum(np.abs(A).max(axis=1), 1e-300)
-    for rows in combinations(range(m), k):
-        sub = A[list(rows)]
-        if abs(np.linalg.det(sub)) <= 1e-12 * np.prod(row_scale[list(rows)]):
-            continue
-        x = np.linalg.solve(sub, b[list(rows)])
-        if np.all(A @ x <= b + tolerance * row_scale):
-            if not any(np.max(np.abs(x - y)) <= tolerance for y in found):
-                found.append(x)
-    return np.array(found).reshape(len(found), k)
+    """Vertices of the bounded polytope ``{x : A x ≤ b}`` (`mcdpr.sets.polytope.vertices_of_inequalities`,
+    the one vertex enumeration by active sets). Vertices closer than ``tolerance`` are merged."""
+    return vertices_of_inequalities(A, b, tolerance=tolerance)[0]
 
 
 def tension_space(robot: Robot, pose, base: int, *, tipping: bool = True) -> TensionSpace:
