@@ -192,7 +192,14 @@ def test_cli_maps_save_json_and_show_margin(tmp_path, capsys, name, resolution):
     for field in ("margin", "cable_margin") + (("tipping_margin",) if robot.has_friction else ()):
         np.testing.assert_array_equal(saved[field], getattr(wmap, field))
     np.testing.assert_array_equal(saved["status"], wmap.status)
-    assert [str(s) for s in saved["status_labels"]] == ["infeasible", "tipping", "feasible", "slipping"]
+    assert [str(s) for s in saved["status_labels"]] == [
+        "infeasible",
+        "tipping",
+        "feasible",
+        "slipping",
+        "out_of_reach",
+        "interference",
+    ]
     margins = json.loads(js.read_text())["margins"]
     assert margins["margin"]["max"] == pytest.approx(float(np.max(wmap.margin)))
     assert margins["cable_margin"]["min"] == pytest.approx(
