@@ -178,7 +178,8 @@ def test_bad_spatial_files_name_the_field(tmp_path, change, field):
 
 
 def test_workspace_of_a_planar_body_equals_the_lp_oracle():
-    robot = random_robot_nd(np.random.default_rng(20), "planar_body")
+    # Seed 24: a map with all three classes (seed 20's map was infeasible everywhere).
+    robot = random_robot_nd(np.random.default_rng(24), "planar_body")
     wmap = mcdpr.compute_workspace(robot, resolution=(9, 7))
     X, Y = np.meshgrid(wmap.x, wmap.y)
     poses = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
