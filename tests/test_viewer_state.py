@@ -265,6 +265,7 @@ def test_garbage_messages_are_rejected(planar):
 def test_spatial_slices_give_the_areas_of_mcdpr_workspace(tmp_path):
     state = ViewerState.from_file(SPATIAL)
     state.apply({"op": "set", "field": "view.slices", "value": "0.9"})
+    state.apply({"op": "set", "field": "view.orientation", "value": "0, 0.05, 0.3"})
     state.apply({"op": "set", "field": "bases[1].position", "value": "1.4, 0.1"})
     header = decode(state.frame().encode())
     (shown,) = header["slices"]
@@ -288,7 +289,12 @@ def test_spatial_slices_give_the_areas_of_mcdpr_workspace(tmp_path):
         "--z-range",
         str(0.9 - 1e-6),
         str(0.9 + 1e-6),
+        "--orientation",
+        "0",
+        "0.05",
+        "0.3",
     )
+    assert header["view"]["orientation"] == [0.0, 0.05, 0.3]
     for label, row in expected["classes"].items():
         assert shown["classes"][label]["cells"] == row["cells"]
     assert header["_arrays"]["slice0"].shape == (40, 60)
