@@ -390,6 +390,7 @@ def test_condition_figures_draw_every_condition(tmp_path, monkeypatch):
     from mcdpr.viz import conditions as figures
 
     monkeypatch.setattr(figures, "RESOLUTION", (44, 24))
+    monkeypatch.setattr(figures, "SPATIAL_RESOLUTION", (20, 10, 9))
     paths = figures.make_condition_figures(tmp_path)
     assert [p.name for p in paths] == [
         "conditions_map.png",
@@ -398,6 +399,7 @@ def test_condition_figures_draw_every_condition(tmp_path, monkeypatch):
         "conditions_bodies.png",
         "conditions_cables.png",
         "conditions_clearance.png",
+        "conditions_spatial.png",
         "conditions_dynamic_workspace.png",
         "conditions_dynamic_path.png",
     ]

@@ -91,9 +91,9 @@ def cmd_aws(args) -> int:
         print(f"  {name}: {len(ws.vertices)} vertices, {len(ws.normals)} facets, capacity margin {m:.6g} N")
         for n, d, label in zip(ws.normals, ws.offsets, ws.labels, strict=True):
             print(f"    [{n[0]: .6f}, {n[1]: .6f}] . f <= {d:.6g}   {label}")
-    from mcdpr.status import STATUS_LABELS, classify
+    from mcdpr.status import CONDITION_CLASSES, STATUS_LABELS, classify
 
-    status, why = _conditions_line(robot, pose, classify(np.array([m2]), np.array([m1])))
+    status, why, condition_fields = _conditions_line(robot, pose, classify(np.array([m2]), np.array([m1])))
     print(f"  status: {STATUS_LABELS[status]}{why}")
     if args.json:
         data = {
@@ -110,12 +110,14 @@ def cmd_aws(args) -> int:
             "cable_margin": finite_or_text(m1),
             "margin": finite_or_text(m2),
             "status": str(STATUS_LABELS[status]),
+            **condition_fields,
         }
         write_text(args.json, dumps_json(data))
     if args.output:
         from mcdpr.viz.figures import figure_aws
 
-        write_figure(lambda: figure_aws(robot, pose, method=args.method), args.output)
+        note, alarm = f"status: {STATUS_LABELS[status]}{why}", status in CONDITION_CLASSES
+        write_figure(lambda: figure_aws(robot, pose, method=args.method, note=note, alarm=alarm), args.output)
         print(f"  figure: {args.output}")
     return 0
 
@@ -126,19 +128,26 @@ def _csv_text(text: str) -> str:
 
 
 def _conditions_line(robot, pose, status):
-    """The class at one pose once the geometric conditions are checked, and why it is unusable
-    (the rule of `mcdpr.engine.conditions.apply_conditions`)."""
+    """The class at one pose once the geometric conditions are checked, why it is unusable, and
+    the JSON fields ``class``, ``clearance`` and ``reason`` (the rule of
+    `mcdpr.engine.conditions.apply_conditions`)."""
     import numpy as np
 
+    from mcdpr._files import finite_or_text
     from mcdpr.engine.conditions import apply_conditions
+    from mcdpr.status import STATUS_LABELS
 
     status, found = apply_conditions(robot, np.asarray(pose, float)[None, :], status)
+    code = int(status[0])
+    fields = {"class": str(STATUS_LABELS[code])}
     if found is None:
-        return int(status[0]), ""
+        return code, "", fields
+    fields["clearance"] = finite_or_text(float(found.clearance[0]))
+    fields["reason"] = found.reason(robot, 0)
     text = f"; clearance {found.clearance[0]:.6g} m"
     if found.code[0]:
         text = f": the pose is unusable, {found.reason(robot, 0)}" + text
-    return int(status[0]), text
+    return code, text, fields
 
 
 def cmd_evaluate(args) -> int:
@@ -474,7 +483,7 @@ def aws_nd(robot, args) -> int:
     from mcdpr.sets.general import compute_wrench_set_nd, tension_spaces_nd
     from mcdpr.sets.wrench_set import capacity_margin
     from mcdpr.statics.platform import cable_directions, pose_columns
-    from mcdpr.status import STATUS_LABELS, classify_nd
+    from mcdpr.status import CONDITION_CLASSES, STATUS_LABELS, classify_nd
 
     for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.json, (".json",))):
         if path:
@@ -496,7 +505,7 @@ def aws_nd(robot, args) -> int:
         sets["A_tipping"] = ("A with tipping, no slip", a_tip)
     margins = {key: capacity_margin(ws, R) for key, (_, ws) in sets.items()}
     spaces = tension_spaces_nd(robot, pose)
-    status, why = _conditions_line(
+    status, why, condition_fields = _conditions_line(
         robot,
         pose,
         classify_nd(
@@ -533,12 +542,16 @@ def aws_nd(robot, args) -> int:
             "cable_margin": finite_or_text(margins["A1"]),
             "margin": finite_or_text(margins["A2"]),
             "status": str(STATUS_LABELS[status]),
+            **condition_fields,
         }
         write_text(args.json, dumps_json(data))
     if args.output:
         from mcdpr.viz.figures import figure_wrench_sets_3d
 
-        write_figure(lambda: figure_wrench_sets_3d(robot, pose, method=args.method), args.output)
+        note, alarm = f"status: {STATUS_LABELS[status]}{why}", status in CONDITION_CLASSES
+        write_figure(
+            lambda: figure_wrench_sets_3d(robot, pose, method=args.method, note=note, alarm=alarm), args.output
+        )
         print(f"  figure: {args.output}")
     return 0
 

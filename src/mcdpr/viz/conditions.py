@@ -18,6 +18,8 @@ from mcdpr.status import STATUS_LABELS, Status
 from mcdpr.viz.plots import STATUS_COLOURS
 
 EXTENT = ((-0.1, 2.1), (0.0, 1.2))
+SPATIAL_RESOLUTION = (60, 30, 18)
+"""Cells of the spatial scene's map (x, y, z)."""
 RESOLUTION = (440, 240)
 """Grid of the maps (cells in x and y)."""
 
@@ -384,6 +386,7 @@ def make_condition_figures(out_dir, *, with_simulation: bool = True) -> list[Pat
         ),
         "conditions_cables.png": lambda: figure_cables_and_platform(planar_body_scene(), CONDITION_POSES["cables"]),
         "conditions_clearance.png": lambda: figure_clearance(scene),
+        "conditions_spatial.png": lambda: figure_spatial_scene(load_robot(example_path("warehouse_3d"))),
         "conditions_dynamic_workspace.png": lambda: figure_dynamic_workspace(bundled, [[-5.0, 5.0], [-3.0, 3.0]]),
         "conditions_dynamic_path.png": lambda: figure_dynamic_trajectory(bundled, path, times, simulation),
     }
@@ -393,6 +396,18 @@ def make_condition_figures(out_dir, *, with_simulation: bool = True) -> list[Pat
         written.append(save_figure(fig, out / name))
         plt.close(fig)
     return written
+
+
+def figure_spatial_scene(robot: Robot):
+    """Slices of the spatial warehouse scene's map, its obstacles and bodies drawn in each."""
+    from mcdpr.analysis.workspace import compute_volume_map
+    from mcdpr.viz.figures import figure_volume_slices
+
+    vmap = compute_volume_map(robot, resolution=SPATIAL_RESOLUTION, z_range=(0.0, 1.8))
+    heights = [0.15, 0.4, 0.8, 1.2]
+    fig = figure_volume_slices(robot, vmap, heights)
+    fig.suptitle(f"{robot.name}: workspace slices at zero orientation, every class, conditions first", fontsize=10)
+    return fig
 
 
 def _map(robot: Robot):

@@ -51,8 +51,20 @@ def _aws_panel(robot: Robot, pose, ax, *, method="hsm", with_planes=False):
     return a1, a2
 
 
-def figure_aws(robot: Robot, pose, *, method="hsm"):
-    """The robot at ``pose``, every base's tension space (bases with ≤ 2 cables), A_1 and A_2."""
+def _note(fig, note, alarm, title=""):
+    """The figure's title: ``title`` and a line with the pose's class and why it is unusable (red
+    when it is)."""
+    text = "\n".join(t for t in (title, note) if t)
+    if text:
+        fig.suptitle(text, fontsize=9, color="#b00020" if alarm else "k")
+
+
+def figure_aws(robot: Robot, pose, *, method="hsm", note: str | None = None, alarm: bool = False):
+    """The robot at ``pose``, every base's tension space (bases with ≤ 2 cables), A_1 and A_2.
+
+    ``note``: the figure's title (``mcdpr aws`` gives the pose's class and, when a geometric
+    condition makes it unusable, why), red when ``alarm``.
+    """
     drawable = [b for b in robot.bases if len(b.cables) <= 2]
     fig, axes = _new(2 + len(drawable))
     plots.plot_robot(robot, pose, ax=axes[0])
@@ -60,7 +72,8 @@ def figure_aws(robot: Robot, pose, *, method="hsm"):
     if len(drawable) == len(robot.bases):
         _tension_panels(robot, pose, axes[1:-1])
     _aws_panel(robot, pose, axes[-1], method=method, with_planes=True)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.92 if note else 1))
+    _note(fig, note, alarm)
     return fig
 
 
@@ -214,9 +227,10 @@ def plot_polytope_3d(points, *, ax, color="#2ca02c", alpha=0.35, label=None):
     return [collection]
 
 
-def figure_wrench_sets_3d(robot: Robot, pose, *, method="hsm"):
+def figure_wrench_sets_3d(robot: Robot, pose, *, method="hsm", note: str | None = None, alarm: bool = False):
     """``A_1`` and ``A_2`` at one pose: the sets themselves (wrench dimension 3) or, for a 6-DoF
-    platform, their sections at zero moment (the forces available while holding no moment)."""
+    platform, their sections at zero moment (the forces available while holding no moment).
+    ``note`` and ``alarm`` as in `figure_aws`."""
     import matplotlib.pyplot as plt
 
     from mcdpr.sets.general import compute_wrench_set_nd
@@ -244,7 +258,7 @@ def figure_wrench_sets_3d(robot: Robot, pose, *, method="hsm"):
         ax.set_zlabel(names[2], fontsize=8)
         ax.tick_params(labelsize=6)
         ax.set_title(title, fontsize=9)
-    fig.suptitle(f"{robot.name} at pose {np.round(np.asarray(pose, float), 3).tolist()}", fontsize=9)
+    _note(fig, note, alarm, f"{robot.name} at pose {np.round(np.asarray(pose, float), 3).tolist()}")
     return fig
 
 
@@ -295,6 +309,7 @@ def figure_volume_slices(robot: Robot, vmap, heights=None, *, show: str = "class
             aspect="equal",
         )
         plot_footprints(robot, ax=ax)
+        plots.plot_obstacles_at_height(robot, float(vmap.z[k]), ax=ax, extent=sl.extent)
         ax.set_xlim(sl.extent[0], sl.extent[1])
         ax.set_ylim(sl.extent[2], sl.extent[3])
         ax.set_title(f"z = {vmap.z[k]:.2f} m", fontsize=9)
@@ -351,6 +366,7 @@ def _margin_slices(robot: Robot, vmap, heights):
         if min(sl.margin.shape) >= 2 and here.any() and sl.margin[here].min() < 0 < sl.margin[here].max():
             ax.contour(sl.x, sl.y, np.where(here, sl.margin, low - span), levels=[0.0], colors="k", linewidths=0.8)
         plot_footprints(robot, ax=ax)
+        plots.plot_obstacles_at_height(robot, float(vmap.z[k]), ax=ax, extent=sl.extent)
         ax.set_xlim(sl.extent[0], sl.extent[1])
         ax.set_ylim(sl.extent[2], sl.extent[3])
         ax.set_title(f"z = {vmap.z[k]:.2f} m", fontsize=9)

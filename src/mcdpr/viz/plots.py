@@ -125,6 +125,64 @@ def plot_obstacles(robot: Robot, *, ax=None):
     return artists
 
 
+def plot_obstacles_at_height(robot: Robot, z: float, *, ax=None, extent=None):
+    """A spatial robot's obstacles (boxes, cylinders) and base bodies (prisms) in the horizontal
+    slice at height ``z`` (m), seen from above: hatched where the slice cuts them, dashed where
+    they lie wholly below or above it; each named at the middle of its part inside ``extent``
+    (``(x0, x1, y0, y1)``, the map's region; default: the whole object), unless that part is
+    narrower than 7 % of the region. Returns the artists."""
+    from matplotlib.patches import Circle, Polygon
+
+    ax = _axes(ax)
+    artists = []
+    objects = [(o, "#c8b08a", "#5a4326") for o in robot.obstacles]
+    objects += [(b.body, "0.8", "0.25") for b in robot.bases if b.body is not None]
+    for obstacle, face, edge in objects:
+        if obstacle.kind == "box":
+            z0, z1 = float(obstacle.lower[2]), float(obstacle.upper[2])
+            (x0, y0), (x1, y1) = obstacle.lower[:2], obstacle.upper[:2]
+            outline = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float)
+        elif obstacle.kind in ("cylinder", "prism"):
+            z0, z1 = 0.0, float(obstacle.height)
+            outline = None if obstacle.kind == "cylinder" else np.asarray(obstacle.vertices, float)
+        else:
+            continue
+        cut = z0 <= z <= z1
+        style = (
+            {"facecolor": face, "edgecolor": edge, "hatch": "///", "alpha": 0.9, "lw": 1.0}
+            if cut
+            else {"facecolor": "none", "edgecolor": edge, "ls": "--", "lw": 0.8}
+        )
+        if outline is None:
+            c, r = obstacle.center, obstacle.radius
+            patch = Circle((c[0], c[1]), r, zorder=3, **style)
+            lo, hi = np.asarray(c, float) - r, np.asarray(c, float) + r
+        else:
+            patch = Polygon(outline, closed=True, zorder=3, **style)
+            lo, hi = outline.min(axis=0), outline.max(axis=0)
+        artists.append(ax.add_patch(patch))
+        if extent is not None:
+            lo = np.maximum(lo, [extent[0], extent[2]])
+            hi = np.minimum(hi, [extent[1], extent[3]])
+            if np.any(hi - lo < 0.07 * np.array([extent[1] - extent[0], extent[3] - extent[2]])):
+                continue  # (almost) outside the map: a name would cover the axis labels
+        centre = tuple((lo + hi) / 2)
+        label = obstacle.name if cut else f"{obstacle.name}\n({'below' if z > z1 else 'above'})"
+        artists.append(
+            ax.annotate(
+                label,
+                centre,
+                ha="center",
+                va="center",
+                fontsize=6,
+                color=edge,
+                zorder=6,
+                bbox={"boxstyle": "round,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.7},
+            )
+        )
+    return artists
+
+
 def plot_wrench_set(ws: WrenchSet, *, ax=None, label=None, color="#2ca02c", fill=True, **kwargs):
     """The polygon (or segment, or point) of a wrench set in the force plane."""
     from matplotlib.patches import Polygon
