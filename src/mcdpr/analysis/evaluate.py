@@ -12,7 +12,7 @@ from mcdpr.engine.conditions import apply_conditions
 from mcdpr.model.robot import Robot
 from mcdpr.sets.planar import compute_available_wrench_set
 from mcdpr.sets.wrench_set import capacity_margin
-from mcdpr.statics.platform import as_pose_array
+from mcdpr.statics.platform import as_pose_array, required_wrench_set_at
 from mcdpr.status import CONDITION_CLASSES, REPORT_ORDER, STATUS_LABELS, Status, classify_nd
 
 EvaluationMethod = Literal["minkowski", "hsm", "hull"]
@@ -138,6 +138,22 @@ def evaluate(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", cle
     """
     if method not in ("minkowski", "hsm", "hull"):
         raise ValueError(f"unknown method {method!r}; expected 'minkowski', 'hsm' or 'hull'")
+    if robot.requirement_turns_with_the_platform and len(as_pose_array(robot, poses)[0]):
+        # the required set turns with the platform's inertia, R I R^T: one evaluation per orientation
+        P, _ = as_pose_array(robot, poses)
+        angles, inverse = np.unique(P[:, 3:], axis=0, return_inverse=True)
+        inverse = np.asarray(inverse).ravel()
+        groups = [np.flatnonzero(inverse == k) for k in range(len(angles))]
+        parts = [
+            evaluate(
+                robot.with_required_wrench_set(required_wrench_set_at(robot, a)),
+                P[g],
+                method=method,
+                clearance=clearance,
+            )
+            for a, g in zip(angles, groups, strict=True)
+        ]
+        return concatenate_evaluations(parts, groups, len(P))
     if method == "minkowski":
         result = engine.margins(robot, poses)
         P, margin, cable_margin, tipping_margin = result.poses, *result
@@ -153,6 +169,43 @@ def evaluate(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", cle
     status = classify_nd(margin, cable_margin, tipping_margin)
     ev = Evaluation(P, margin, cable_margin, status, tipping_margin, routes=routes)
     return _with_conditions(robot, ev, clearance)
+
+
+def concatenate_evaluations(parts: list[Evaluation], indices: list[np.ndarray], n: int) -> Evaluation:
+    """One `Evaluation` of ``n`` poses from evaluations of disjoint subsets: ``parts[k]`` holds
+    the poses ``indices[k]`` (together every pose once)."""
+    first = parts[0]
+
+    def join(name, dtype=float):
+        if getattr(first, name) is None:
+            return None
+        out = np.empty((n, *getattr(first, name).shape[1:]), dtype=getattr(first, name).dtype)
+        for part, index in zip(parts, indices, strict=True):
+            out[index] = getattr(part, name)
+        return out
+
+    reasons = None
+    if first.reasons is not None:
+        reasons = [""] * n
+        for part, index in zip(parts, indices, strict=True):
+            for i, text in zip(index, part.reasons, strict=True):
+                reasons[i] = text
+        reasons = tuple(reasons)
+    routes: dict[str, int] = {}
+    for part in parts:
+        for key, count in part.routes.items():
+            routes[key] = routes.get(key, 0) + count
+    return Evaluation(
+        poses=join("poses"),
+        margin=join("margin"),
+        cable_margin=join("cable_margin"),
+        status=join("status"),
+        tipping_margin=join("tipping_margin"),
+        routes=routes,
+        clearance=join("clearance"),
+        reasons=reasons,
+        models_conditions=first.models_conditions,
+    )
 
 
 def evaluate_nd(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", clearance: bool = True) -> Evaluation:

@@ -12,17 +12,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from mcdpr._files import finite_or_text, format_float
-from mcdpr.analysis.evaluate import Evaluation, evaluate
+from mcdpr.analysis.evaluate import Evaluation, concatenate_evaluations, evaluate
 from mcdpr.analysis.tension_distribution import TensionDistribution, distribute_tensions
 from mcdpr.errors import McdprError
 from mcdpr.model.robot import Robot, inertial_wrenches
 from mcdpr.statics.planar import as_poses
-from mcdpr.statics.platform import as_pose_array, pose_columns
+from mcdpr.statics.platform import angular_motion, as_pose_array, pose_columns, rotation_matrix
 from mcdpr.status import Status
 
 
 def path_accelerations(times, poses) -> np.ndarray:
-    """Accelerations along a timed path by finite differences, shape (N, d) (m/s², rad/s²).
+    """Second derivatives along a timed path by finite differences, shape (N, d).
 
     At waypoint ``k`` the second derivative of the parabola through waypoints ``k − 1, k,
     k + 1`` (exact for quadratic motion, second-order accurate for uniform steps):
@@ -48,11 +48,82 @@ def path_accelerations(times, poses) -> np.ndarray:
     return acc
 
 
+def path_velocities(times, poses) -> np.ndarray:
+    """First derivatives along a timed path, from the same parabolas as `path_accelerations`,
+    shape (N, d): ``v_k = (h_{k−1} d_k + h_k d_{k−1}) / (h_{k−1} + h_k)`` with ``d_k = (p_{k+1}
+    − p_k) / h_k``; at the ends the slope of the first or last parabola there. Two waypoints: the
+    chord's slope; one: zero.
+
+    Examples
+    --------
+    >>> t = np.array([0.0, 1.0, 3.0, 4.0])
+    >>> path_velocities(t, (t**2)[:, None]).ravel().tolist()   # x = t^2: v = 2 t
+    [0.0, 2.0, 6.0, 8.0]
+    """
+    t = np.asarray(times, float)
+    P = np.asarray(poses, float)
+    vel = np.zeros_like(P)
+    if len(t) < 2:
+        return vel
+    h = np.diff(t)[:, None]
+    d = np.diff(P, axis=0) / h
+    if len(t) == 2:
+        return np.vstack([d, d])
+    acc = path_accelerations(t, P)
+    vel[1:-1] = (h[:-1] * d[1:] + h[1:] * d[:-1]) / (h[:-1] + h[1:])
+    vel[0] = d[0] - acc[1] * h[0] / 2
+    vel[-1] = d[-1] + acc[-2] * h[-1] / 2
+    return vel
+
+
+def acceleration_columns(robot: Robot) -> tuple[str, ...]:
+    """Names of the acceleration columns of a trajectory table: ``ax, ay[, az]`` (m/s²), then
+    ``alpha`` (planar body) or ``alpha_x, alpha_y, alpha_z`` (rigid body, world frame, rad/s²)."""
+    linear = ("ax", "ay", "az")[: robot.dim]
+    angular = {"planar_body": ("alpha",), "rigid_body": ("alpha_x", "alpha_y", "alpha_z")}
+    return linear + angular.get(robot.end_effector_kind, ())
+
+
+def path_motion(robot: Robot, times, poses) -> tuple[np.ndarray, np.ndarray | None]:
+    """Accelerations along a timed path of any robot kind, and the angular velocities.
+
+    Returns ``acc`` (N, pose_dim): the linear accelerations of the reference point
+    (`path_accelerations` of the positions), then for a planar body ``θ̈`` and for a rigid body
+    the angular acceleration ``α`` in the world frame (`mcdpr.statics.platform.angular_motion`
+    of the angles' finite-difference rates and second derivatives); and ``ω`` (N, 3, rad/s) for a
+    rigid body, None otherwise. Angles are unwrapped along the path first (a jump of 2π is no
+    turn).
+    """
+    t = np.asarray(times, float)
+    P = np.array(poses, float)
+    dim = robot.dim
+    if robot.end_effector_kind == "point":
+        return path_accelerations(t, P), None
+    P[:, dim:] = np.unwrap(P[:, dim:], axis=0)
+    acc = path_accelerations(t, P)
+    if robot.end_effector_kind == "planar_body":
+        return acc, None
+    omega, alpha = angular_motion(P[:, 3:], path_velocities(t, P[:, 3:]), acc[:, 3:])
+    acc[:, 3:] = alpha
+    return acc, omega
+
+
 def required_along_path(robot: Robot, times, poses) -> tuple[np.ndarray, np.ndarray]:
-    """Accelerations (`path_accelerations`) and the wrench each waypoint needs, ``m (a − g)``
-    (`mcdpr.model.robot.inertial_wrenches`): shapes (N, pose_dim) and (N, wrench_dim)."""
-    acc = path_accelerations(times, poses)
-    return acc, inertial_wrenches(robot, acc)
+    """Accelerations (`path_motion`) and the wrench each waypoint needs
+    (`mcdpr.model.robot.inertial_wrenches`): ``m (a − g)`` and, for rigid bodies,
+    ``I_w α + ω × I_w ω`` with the inertia turned with the platform, ``I_w = R I Rᵀ``; shapes
+    (N, pose_dim) and (N, wrench_dim)."""
+    P = np.asarray(poses, float)
+    acc, omega = path_motion(robot, times, P)
+    rotations = None
+    if robot.end_effector_kind == "rigid_body":
+        rotations = rotation_matrix(P[:, 3], P[:, 4], P[:, 5])
+    try:
+        return acc, inertial_wrenches(robot, acc, rotations=rotations, angular_velocities=omega)
+    except ValueError:
+        raise McdprError(
+            "the path turns the platform: its angular accelerations need end_effector.inertia in the robot file"
+        ) from None
 
 
 @dataclass(frozen=True)
@@ -75,11 +146,13 @@ class TrajectoryAnalysis:
     cable_limited : TensionDistribution or None
         Tensions within the cable limits only (``tipping=False``): what the cables would have
         to pull where no stabilising tensions exist; their contact forces show the lifting wheel.
-    accelerations : ndarray of shape (N, 2) or None
-        With times: the end-effector's accelerations (`path_accelerations`), m/s².
+    accelerations : ndarray of shape (N, pose_dim) or None
+        With times: the end-effector's accelerations (`path_motion`): linear, m/s², then for
+        rigid bodies angular, rad/s² (world frame); columns `acceleration_columns`.
     dynamic : Evaluation or None
-        With times: each waypoint checked against its own required wrench ``m (a − g)``
-        (`required_along_path`); ``evaluation`` is the static check (the robot's required set).
+        With times: each waypoint checked against its own required wrench ``m (a − g)`` (and
+        ``I_w α + ω × I_w ω`` for rigid bodies; `required_along_path`); ``evaluation`` is the
+        static check (the robot's required set).
     """
 
     poses: np.ndarray
@@ -89,6 +162,8 @@ class TrajectoryAnalysis:
     cable_limited: TensionDistribution | None
     accelerations: np.ndarray | None = None
     dynamic: Evaluation | None = None
+    angular_velocities: np.ndarray | None = None
+    """With times, for a rigid body: ``ω`` at each waypoint (world frame, rad/s), shape (N, 3)."""
 
     def __len__(self) -> int:
         return len(self.poses)
@@ -196,9 +271,10 @@ def analyse_trajectory(robot: Robot, path, *, times=None) -> TrajectoryAnalysis:
         if np.any(np.diff(times) <= 0):
             raise McdprError("times must be increasing")
     planar = robot.is_planar_point
-    acc = dynamic = None
-    if times is not None and planar:
+    acc = dynamic = omega = None
+    if times is not None:
         acc, dynamic = evaluate_dynamics(robot, times, P)
+        omega = path_motion(robot, times, P)[1]
     return TrajectoryAnalysis(
         poses=P,
         times=times,
@@ -207,6 +283,7 @@ def analyse_trajectory(robot: Robot, path, *, times=None) -> TrajectoryAnalysis:
         cable_limited=distribute_tensions(robot, P, tipping=False) if planar else None,
         accelerations=acc,
         dynamic=dynamic,
+        angular_velocities=omega,
     )
 
 
@@ -214,18 +291,9 @@ def evaluate_dynamics(robot: Robot, times, poses) -> tuple[np.ndarray, Evaluatio
     """Each waypoint of a timed path against its own required wrench (`required_along_path`):
     the accelerations and the `Evaluation` (margins against that wrench, classes)."""
     acc, required = required_along_path(robot, times, poses)
-    parts = [evaluate(robot.with_required_wrench_set(required[k]), poses[k : k + 1]) for k in range(len(poses))]
-    first = parts[0]
-    clearance = None if first.clearance is None else np.concatenate([e.clearance for e in parts])
-    return acc, Evaluation(
-        poses=np.asarray(poses, float),
-        margin=np.concatenate([e.margin for e in parts]),
-        cable_margin=np.concatenate([e.cable_margin for e in parts]),
-        status=np.concatenate([e.status for e in parts]),
-        clearance=clearance,
-        reasons=None if first.reasons is None else tuple(r for e in parts for r in e.reasons),
-        models_conditions=first.models_conditions,
-    )
+    P = np.asarray(poses, float)
+    parts = [evaluate(robot.with_required_wrench_set(required[k]), P[k : k + 1]) for k in range(len(P))]
+    return acc, concatenate_evaluations(parts, [np.array([k]) for k in range(len(P))], len(P))
 
 
 def _cell(value) -> str:
@@ -235,42 +303,35 @@ def _cell(value) -> str:
 def trajectory_table(robot: Robot, report: TrajectoryAnalysis) -> tuple[list[str], list[list[str]]]:
     """Header and rows of the per-waypoint table (CSV): empty cells where nothing exists."""
     ev = report.evaluation
+    timed = report.dynamic is not None
     header = ["index", *pose_columns(robot)] + (["t"] if report.times is not None else [])
     header += ["status", "margin", "cable_margin"] + (["tipping_margin"] if ev.tipping_margin is not None else [])
-    if not report.has_tensions:
-        rows = []
-        for k in range(len(report)):
-            row = [str(k), *(format_float(v) for v in report.poses[k])]
-            if report.times is not None:
-                row.append(format_float(report.times[k]))
-            row += [str(ev.status_labels[k]), format_float(ev.margin[k]), format_float(ev.cable_margin[k])]
-            if ev.tipping_margin is not None:
-                row.append(format_float(ev.tipping_margin[k]))
-            rows.append(row)
-        return header, rows
-    timed = report.dynamic is not None
-    header += ["ax", "ay", "dynamic_status", "dynamic_margin", "dynamic_only"] if timed else []
-    header += ["tensions"]
-    header += [f"t_{c.name}" for c in robot.cables]
-    mobile = [j for j, b in enumerate(robot.bases) if not b.fixed]
-    header += [f"N_{robot.bases[j].name}_{side}" for j in mobile for side in ("left", "right")]
-    header += ["reason"]
-    tensions = report.tensions
-    forces = report.contact_forces
+    header += [*acceleration_columns(robot), "dynamic_status", "dynamic_margin", "dynamic_only"] if timed else []
+    if report.has_tensions:
+        mobile = [j for j, b in enumerate(robot.bases) if not b.fixed]
+        header += ["tensions"]
+        header += [f"t_{c.name}" for c in robot.cables]
+        header += [f"N_{robot.bases[j].name}_{side}" for j in mobile for side in ("left", "right")]
+        header += ["reason"]
+        tensions = report.tensions
+        forces = report.contact_forces
     rows = []
     for k in range(len(report)):
-        row = [str(k), format_float(report.poses[k, 0]), format_float(report.poses[k, 1])]
+        row = [str(k), *(format_float(v) for v in report.poses[k])]
         if report.times is not None:
             row.append(format_float(report.times[k]))
         row += [str(ev.status_labels[k]), format_float(ev.margin[k]), format_float(ev.cable_margin[k])]
+        if ev.tipping_margin is not None:
+            row.append(format_float(ev.tipping_margin[k]))
         if timed:
-            row += [format_float(v) for v in report.accelerations[k, :2]]
+            row += [format_float(v) for v in report.accelerations[k]]
             row += [str(report.dynamic.status_labels[k]), format_float(report.dynamic.margin[k])]
             row.append("true" if report.dynamic_only[k] else "false")
-        row.append(report.tension_source[k])
-        row += [_cell(v) for v in tensions[k]]
-        row += [_cell(forces[k, j, side]) for j in mobile for side in (0, 1)]
-        row.append(report.reasons[k])
+        if report.has_tensions:
+            row.append(report.tension_source[k])
+            row += [_cell(v) for v in tensions[k]]
+            row += [_cell(forces[k, j, side]) for j in mobile for side in (0, 1)]
+            row.append(report.reasons[k])
         rows.append(row)
     return header, rows
 
@@ -307,21 +368,18 @@ def trajectory_json(robot: Robot, report: TrajectoryAnalysis) -> dict:
         }
         if ev.tipping_margin is not None:
             point["tipping_margin"] = finite_or_text(float(ev.tipping_margin[k]))
+        if report.dynamic is not None:
+            point["acceleration"] = report.accelerations[k].tolist()
+            if report.angular_velocities is not None:
+                point["angular_velocity"] = report.angular_velocities[k].tolist()
+            point["dynamic_status"] = str(report.dynamic.status_labels[k])
+            point["dynamic_margin"] = finite_or_text(float(report.dynamic.margin[k]))
         if not report.has_tensions:
             waypoints.append(point)
             continue
         waypoints.append(
             {
                 **point,
-                **(
-                    {
-                        "acceleration": report.accelerations[k].tolist(),
-                        "dynamic_status": str(report.dynamic.status_labels[k]),
-                        "dynamic_margin": finite_or_text(float(report.dynamic.margin[k])),
-                    }
-                    if report.dynamic is not None
-                    else {}
-                ),
                 "tensions_source": report.tension_source[k],
                 "tensions": {c.name: value(report.tensions[k, s]) for s, c in enumerate(robot.cables)},
                 "contact_forces": {
@@ -342,5 +400,6 @@ def trajectory_json(robot: Robot, report: TrajectoryAnalysis) -> dict:
         "first_not_feasible": report.first_not_feasible,
         **({"first_dynamically_infeasible_only": report.first_dynamic_only} if report.dynamic is not None else {}),
         "pose_columns": list(pose_columns(robot)),
+        **({"acceleration_columns": list(acceleration_columns(robot))} if report.dynamic is not None else {}),
         "waypoints": waypoints,
     }

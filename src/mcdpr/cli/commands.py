@@ -369,17 +369,24 @@ def cmd_trajectory(args) -> int:
         print(f"  first waypoint that is not feasible: {other} ({report.evaluation.status_labels[other]})")
     if report.dynamic is not None:
         acc = report.accelerations
-        k_acc = int(np.linalg.norm(acc, axis=1).argmax())
-        print(
-            f"  accelerations by finite differences: largest {np.linalg.norm(acc[k_acc]):.6g} m/s^2 at waypoint {k_acc}"
-        )
+        dim = robot.dim
+        k_acc = int(np.linalg.norm(acc[:, :dim], axis=1).argmax())
+        largest = np.linalg.norm(acc[k_acc, :dim])
+        line = f"  accelerations by finite differences: largest {largest:.6g} m/s^2 at waypoint {k_acc}"
+        if robot.pose_dim > dim:
+            k_ang = int(np.linalg.norm(acc[:, dim:], axis=1).argmax())
+            line += f"; angular {np.linalg.norm(acc[k_ang, dim:]):.6g} rad/s^2 at waypoint {k_ang}"
+        print(line)
         dyn = report.dynamic_only
         if dyn.any():
             k = report.first_dynamic_only
+            linear = ", ".join(f"{v:.4g}" for v in acc[k, :dim])
+            angular = ", ".join(f"{v:.4g}" for v in acc[k, dim:])
+            angular = f", alpha = ({angular}) rad/s^2" if angular else ""
             print(
                 f"  statically feasible but dynamically not at {int(dyn.sum())} waypoint(s); first: {k} "
-                f"({poses[k, 0]:g}, {poses[k, 1]:g}), t = {times[k]:g} s, {report.dynamic.status_labels[k]} "
-                f"with a = ({acc[k, 0]:.4g}, {acc[k, 1]:.4g}) m/s^2"
+                f"{at(k)}, t = {times[k]:g} s, {report.dynamic.status_labels[k]} "
+                f"with a = ({linear}) m/s^2{angular}"
             )
         else:
             print("  dynamically: every statically feasible waypoint stays feasible with its acceleration")

@@ -25,16 +25,34 @@ def _frozen_array(values, dtype=float) -> np.ndarray:
     return array
 
 
-def inertial_wrenches(robot: Robot, accelerations) -> np.ndarray:
+def inertial_wrenches(robot: Robot, accelerations, *, rotations=None, angular_velocities=None) -> np.ndarray:
     """The wrenches the cables must apply to give the end-effector ``accelerations``.
 
-    ``w = (m (a − g), I α)`` for each row ``(a, α)`` of ``accelerations`` (shape (N, pose_dim):
-    linear accelerations, m/s², then angular accelerations, rad/s², for rigid bodies), with
-    ``g = (0, −g)`` or ``(0, 0, −g)``; moments about the centre of mass, the gyroscopic term
-    ``ω × I ω`` zero at zero angular velocity. Zero acceleration gives the static wrench that
-    holds the weight. Shape (N, wrench_dim), N.
+    ``w = (m (a − g), I_w α + ω × I_w ω)`` for each row ``(a, α)`` of ``accelerations`` (shape
+    (N, pose_dim): linear accelerations, m/s², then angular accelerations, rad/s², for rigid
+    bodies; world frame), with ``g = (0, −g)`` or ``(0, 0, −g)``; moments about the centre of
+    mass. ``I_w = R I Rᵀ`` is the inertia in the world frame: ``I`` (``Robot.inertia``) is given
+    in the platform frame, ``R`` (``rotations``, shape (N, 3, 3) or (3, 3), world from platform;
+    default: the reference orientation, ``R = 1``) turns it with the platform. ``ω``
+    (``angular_velocities``, rad/s, shape (N, 3); default zero) adds the gyroscopic term. A planar
+    body turns about its own principal axis z: ``I α`` with ``I = I_zz``, no gyroscopic term.
+    Zero acceleration gives the static wrench that holds the weight. Shape (N, wrench_dim), N.
 
-    Raises ``ValueError`` when angular accelerations are given for a body without ``inertia``.
+    Raises ``ValueError`` when angular accelerations or velocities are given for a body without
+    ``inertia``.
+
+    Examples
+    --------
+    A body of inertia diag(1, 2, 3) kg m² yawed by 90°: its x axis points along world y, so an
+    angular acceleration about world x meets the platform's I_yy = 2.
+
+    >>> import mcdpr
+    >>> robot = mcdpr.load_robot(mcdpr.example_path("warehouse_3d"))
+    >>> from dataclasses import replace
+    >>> body = replace(robot, inertia=np.diag([1.0, 2.0, 3.0]))
+    >>> R = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    >>> inertial_wrenches(body, [[0, 0, 0, 1.0, 0, 0]], rotations=R)[0, 3:].tolist()
+    [2.0, 0.0, 0.0]
     """
     acc = np.atleast_2d(np.asarray(accelerations, float))
     dim = robot.dim
@@ -43,11 +61,23 @@ def inertial_wrenches(robot: Robot, accelerations) -> np.ndarray:
     wrench[:, dim - 1] += robot.end_effector_mass * robot.gravity
     if robot.wrench_dim > dim:
         alpha = acc[:, dim:]
+        spinning = angular_velocities is not None and np.any(np.asarray(angular_velocities) != 0)
         if robot.inertia is None:
-            if np.any(alpha != 0):
+            if np.any(alpha != 0) or spinning:
                 raise ValueError("angular accelerations need the end-effector's inertia")
-        else:
+        elif robot.wrench_dim == 3:
             wrench[:, dim:] = alpha @ np.asarray(robot.inertia).T
+        else:
+            inertia = np.asarray(robot.inertia)
+            if rotations is not None:
+                R = np.broadcast_to(np.asarray(rotations, float), (len(acc), 3, 3))
+                inertia = np.einsum("nij,jk,nlk->nil", R, inertia, R)
+            else:
+                inertia = np.broadcast_to(inertia, (len(acc), 3, 3))
+            wrench[:, dim:] = np.einsum("nij,nj->ni", inertia, alpha)
+            if angular_velocities is not None:
+                omega = np.broadcast_to(np.asarray(angular_velocities, float), (len(acc), 3))
+                wrench[:, dim:] += np.cross(omega, np.einsum("nij,nj->ni", inertia, omega))
     return wrench
 
 
@@ -170,7 +200,8 @@ class Robot:
         The environment the cables must not touch.
     inertia : ndarray or None
         Rotational inertia of a rigid end-effector about its centre of mass, kg m²: shape (1, 1)
-        (planar body) or (3, 3) (rigid body, world frame at the reference orientation).
+        (planar body) or (3, 3) (rigid body, in the platform frame: ``R I Rᵀ`` in the world
+        frame at orientation ``R``, `inertial_wrenches`).
     acceleration_set : ndarray or None
         The box of end-effector accelerations ``[[lo, hi], ...]`` (m/s², then rad/s² for
         rigid bodies) from which ``required_wrench_set`` was made (`inertial_wrenches`), or None.
@@ -205,6 +236,18 @@ class Robot:
         else:
             required = np.atleast_2d(self.required_wrench_set)
         object.__setattr__(self, "required_wrench_set", _frozen_array(required))
+
+    @property
+    def requirement_turns_with_the_platform(self) -> bool:
+        """Whether the required wrench set depends on the platform's orientation: a rigid body
+        with an acceleration set that has angular accelerations and an inertia that is not
+        isotropic (``R I Rᵀ ≠ I``). Then ``required_wrench_set`` holds at the reference
+        orientation and `mcdpr.statics.platform.required_wrench_set_at` gives it at others."""
+        if self.end_effector_kind != "rigid_body" or self.acceleration_set is None or self.inertia is None:
+            return False
+        I = np.asarray(self.inertia)  # noqa: E741
+        isotropic = np.allclose(I, I[0, 0] * np.eye(3), rtol=0, atol=1e-15 * max(abs(I[0, 0]), 1e-300))
+        return not isotropic and bool(np.any(np.asarray(self.acceleration_set)[3:] != 0))
 
     @property
     def has_conditions(self) -> bool:

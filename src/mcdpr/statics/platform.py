@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from mcdpr.errors import PoseError
-from mcdpr.model.robot import Robot
+from mcdpr.model.robot import Robot, inertial_wrenches
 from mcdpr.statics.planar import EXIT_POINT_TOLERANCE  # noqa: F401  (an attachment point that close has no direction)
 
 POSE_COLUMNS = {
@@ -65,6 +65,51 @@ def rotation_matrix(roll, pitch, yaw) -> np.ndarray:
     R[..., 2, 1] = cp * sr
     R[..., 2, 2] = cp * cr
     return R
+
+
+def angular_motion(angles, rates, second) -> tuple[np.ndarray, np.ndarray]:
+    """Angular velocity ``ω`` and acceleration ``α`` (world frame, rad/s and rad/s²) of a platform
+    whose angles (roll φ, pitch θ, yaw ψ; ``R = Rz(ψ) Ry(θ) Rx(φ)``) move with ``rates`` and
+    ``second`` derivatives; each of shape (N, 3).
+
+    ``ω = φ̇ c₁ + θ̇ c₂ + ψ̇ e_z`` with ``c₁ = Rz Ry e_x = (cψ cθ, sψ cθ, −sθ)`` and
+    ``c₂ = Rz e_y = (−sψ, cψ, 0)``; ``α = dω/dt = φ̈ c₁ + θ̈ c₂ + ψ̈ e_z + φ̇ ċ₁ + θ̇ ċ₂``.
+
+    Examples
+    --------
+    A pure yaw rate is a rotation about z; a roll rate at yaw 90° one about world y:
+
+    >>> w, a = angular_motion([[0, 0, 0], [0, 0, np.pi / 2]], [[0, 0, 2.0], [1.0, 0, 0]], np.zeros((2, 3)))
+    >>> np.round(w, 12).tolist(), np.round(a, 12).tolist()
+    ([[0.0, 0.0, 2.0], [0.0, 1.0, 0.0]], [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    """
+    q, dq, ddq = (np.atleast_2d(np.asarray(v, float)) for v in (angles, rates, second))
+    theta, psi = q[:, 1], q[:, 2]
+    ct, st, cp, sp = np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi)
+    zero, one = np.zeros_like(theta), np.ones_like(theta)
+    c1 = np.column_stack([cp * ct, sp * ct, -st])
+    c2 = np.column_stack([-sp, cp, zero])
+    c3 = np.column_stack([zero, zero, one])
+    d_roll, d_pitch, d_yaw = dq[:, :1], dq[:, 1:2], dq[:, 2:3]
+    omega = d_roll * c1 + d_pitch * c2 + d_yaw * c3
+    dc1 = d_yaw * np.column_stack([-sp * ct, cp * ct, zero]) + d_pitch * np.column_stack([-cp * st, -sp * st, -ct])
+    dc2 = d_yaw * np.column_stack([-cp, -sp, zero])
+    alpha = ddq[:, :1] * c1 + ddq[:, 1:2] * c2 + ddq[:, 2:3] * c3 + d_roll * dc1 + d_pitch * dc2
+    return omega, alpha
+
+
+def required_wrench_set_at(robot: Robot, angles) -> np.ndarray:
+    """The required wrench set of a dynamic robot at platform orientation ``angles`` (roll,
+    pitch, yaw): the images of the acceleration box's corners by `inertial_wrenches` with the
+    inertia turned with the platform, ``R I Rᵀ`` (zero angular velocity). For robots whose
+    requirement does not turn (`Robot.requirement_turns_with_the_platform`) it is
+    ``robot.required_wrench_set``. Shape (m, wrench_dim)."""
+    if not robot.requirement_turns_with_the_platform:
+        return np.asarray(robot.required_wrench_set)
+    box = np.asarray(robot.acceleration_set)
+    corners = np.array(np.meshgrid(*box, indexing="ij")).reshape(len(box), -1).T
+    R = rotation_matrix(*np.asarray(angles, float))
+    return np.unique(inertial_wrenches(robot, corners, rotations=R), axis=0)
 
 
 def _rotation_2d(theta) -> np.ndarray:

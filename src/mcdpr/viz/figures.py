@@ -390,7 +390,7 @@ def _margin_slices(robot: Robot, vmap, heights):
 
 def figure_margins_along_path(robot: Robot, report):
     """Both capacity margins (and the margin without slip) along a path of any robot kind, the
-    waypoints shaded by class. Returns the Figure."""
+    waypoints shaded by (static) class; with times also the dynamic margin. Returns the Figure."""
     import matplotlib.pyplot as plt
     from matplotlib.patches import Patch
 
@@ -401,6 +401,21 @@ def figure_margins_along_path(robot: Robot, report):
     if ev.tipping_margin is not None:
         ax.plot(s, ev.tipping_margin, "--", color="#1f5fbf", lw=1.2, label="margin with tipping, no slip")
     ax.plot(s, ev.margin, "-o", color="k", lw=1.6, ms=3, label="margin (A_2)")
+    if report.dynamic is not None:
+        ax.plot(
+            s, report.dynamic.margin, "-", color="#d62728", lw=1.4, label="dynamic margin (A_2, its own m (a - g), I α)"
+        )
+        only = report.dynamic_only
+        if only.any():
+            ax.plot(
+                s[only],
+                report.dynamic.margin[only],
+                "x",
+                color="#d62728",
+                ms=8,
+                mew=2,
+                label="statically feasible, dynamically not",
+            )
     ax.axhline(0.0, color="k", lw=0.6)
     half = 0.5 * (s[1] - s[0]) if len(s) > 1 else 0.5
     for i in range(len(s)):
