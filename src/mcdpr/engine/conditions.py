@@ -81,6 +81,10 @@ class PackedConditions:
     obj_box: np.ndarray  # (n_obj, 4) bounding box x0, y0, x1, y1 in the plane
     wedge: np.ndarray  # (q, n_obj, 9) planar: mode, t1, t2, chord normal, chord offset, convex
     outline: np.ndarray  # (h, 2) platform outline in its frame (planar body), counter-clockwise
+    hull_kind: int  # rigid body: 0 no outline, 1 a solid convex hull, 2 a flat convex polygon
+    hull_normals: np.ndarray  # (K, 3) outward unit normals of the outline in the platform frame
+    hull_offsets: np.ndarray  # (K,) n_k . x <= c_k inside
+    hull_plane: np.ndarray  # (4,) a flat outline's plane n_0 . x = c_0
     pair_shared: np.ndarray  # (q, q) bool: the two cables share an end
     has_geometry: bool
     names: tuple[str, ...]
@@ -111,6 +115,43 @@ def _hull(points: np.ndarray) -> np.ndarray:
             upper.pop()
         upper.append(p)
     return np.array(lower[:-1] + upper[:-1], float)
+
+
+def _platform_hull(attach: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    """The outline of a rigid platform: the convex hull of its attachment points, in its frame.
+
+    Returns ``(kind, normals, offsets, plane)``: kind 1 for a solid hull (``n_k · x ≤ c_k``,
+    scipy's Qhull facets, unit normals), 2 for attachments in one plane (a flat convex polygon:
+    its in-plane edge half-spaces and the plane ``n_0 · x = c_0``), 0 when they lie on a line or
+    at a point (no outline to meet).
+    """
+    from scipy.spatial import ConvexHull
+
+    pts = np.unique(np.round(np.asarray(attach, float), 15), axis=0)
+    none = (0, np.zeros((0, 3)), np.zeros(0), np.zeros(4))
+    if len(pts) < 3:
+        return none
+    centre = pts.mean(axis=0)
+    _, sv, vt = np.linalg.svd(pts - centre)
+    scale = max(float(sv[0]), 1e-300)
+    rank = int((sv > 1e-9 * scale).sum())
+    if rank == 3:
+        eq = ConvexHull(pts).equations
+        eq = np.unique(np.round(eq, 12), axis=0)
+        return 1, np.ascontiguousarray(eq[:, :3]), np.ascontiguousarray(-eq[:, 3]), np.zeros(4)
+    if rank < 2:
+        return none
+    u, v, n0 = vt[0], vt[1], vt[2]
+    flat = np.column_stack([(pts - centre) @ u, (pts - centre) @ v])
+    hull = _hull(flat)
+    if len(hull) < 3:
+        return none
+    edges = np.roll(hull, -1, axis=0) - hull
+    out2 = np.column_stack([edges[:, 1], -edges[:, 0]]) / np.linalg.norm(edges, axis=1)[:, None]
+    normals = out2[:, :1] * u[None, :] + out2[:, 1:] * v[None, :]
+    corners = centre + hull[:, :1] * u[None, :] + hull[:, 1:] * v[None, :]
+    offsets = np.einsum("ij,ij->i", normals, corners)
+    return 2, np.ascontiguousarray(normals), offsets, np.array([*n0, n0 @ centre])
 
 
 def _planar_wedge(a: np.ndarray, polygon: np.ndarray, convex: bool) -> np.ndarray:
@@ -197,6 +238,7 @@ def pack_conditions(robot: Robot) -> PackedConditions:
         hull = _hull(attach)
         if len(hull) >= 3:
             outline = hull
+    hull_kind, hull_normals, hull_offsets, hull_plane = _platform_hull(attach) if kind == 2 else _platform_hull([])
     ends_a = exits
     shared = np.zeros((q, q), dtype=np.bool_)
     for s in range(q):
@@ -224,8 +266,12 @@ def pack_conditions(robot: Robot) -> PackedConditions:
         obj_box=np.array(box, float).reshape(-1, 4),
         wedge=wedge,
         outline=np.ascontiguousarray(outline),
+        hull_kind=hull_kind,
+        hull_normals=hull_normals,
+        hull_offsets=hull_offsets,
+        hull_plane=hull_plane,
         pair_shared=shared,
-        has_geometry=n_obj > 0 or q > 1 or len(outline) >= 3,
+        has_geometry=n_obj > 0 or q > 1 or len(outline) >= 3 or hull_kind > 0,
         names=names,
     )
 
@@ -605,11 +651,73 @@ def segment_distance_3d(a, b, c, d):
     return math.sqrt(v @ v)
 
 
+# --- a rigid platform's outline: a convex polytope in its own frame ---------------------------
+
+PLANE_TOLERANCE = 1e-12
+"""Half-thickness (m) of a flat platform outline: a cable meets it within this of its plane."""
+
+
+@numba.njit(**_JIT)
+def hull_interval(a, b, hull_kind, normals, offsets, plane, lo, hi):
+    """The parameters ``s ∈ [lo, hi]`` at which ``a + s (b − a)`` is in the platform outline
+    (`_platform_hull`, the same frame as a and b), an interval ``(s0, s1)``, empty when
+    ``s0 > s1``: exact clipping by the half-spaces (touching counts), and for a flat outline by
+    the slab ``|n_0 · x − c_0| ≤ PLANE_TOLERANCE``."""
+    d0, d1, d2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    if hull_kind == 2:
+        g0 = plane[0] * a[0] + plane[1] * a[1] + plane[2] * a[2] - plane[3]
+        g1 = plane[0] * d0 + plane[1] * d1 + plane[2] * d2
+        lo, hi = _clip_line(g0 - PLANE_TOLERANCE, g1, lo, hi)
+        lo, hi = _clip_line(-g0 - PLANE_TOLERANCE, -g1, lo, hi)
+    for k in range(normals.shape[0]):
+        if lo > hi:
+            break
+        n0, n1, n2 = normals[k, 0], normals[k, 1], normals[k, 2]
+        lo, hi = _clip_line(n0 * a[0] + n1 * a[1] + n2 * a[2] - offsets[k], n0 * d0 + n1 * d1 + n2 * d2, lo, hi)
+    return lo, hi
+
+
+@numba.njit(inline="always", **_JIT)
+def _hull_slack(normals, offsets, x0, x1, x2):
+    g = np.inf
+    for k in range(normals.shape[0]):
+        g = min(g, offsets[k] - (normals[k, 0] * x0 + normals[k, 1] * x1 + normals[k, 2] * x2))
+    return g
+
+
+@numba.njit(**_JIT)
+def hull_depth(a, b, hull_kind, normals, offsets, s0, s1):
+    """``max_{s ∈ [s0, s1]} dist(a + s (b − a), ∂O)`` for the outline O met on ``[s0, s1]``:
+    inside a convex polytope the distance to the boundary is ``min_k (c_k − n_k · x)``, concave
+    and piecewise linear in s, so its maximum is at an end or where two facet planes' slacks are
+    equal. A flat outline has no inside: 0."""
+    if hull_kind != 1 or s0 > s1:
+        return 0.0
+    d0, d1, d2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    best = max(
+        _hull_slack(normals, offsets, a[0] + s0 * d0, a[1] + s0 * d1, a[2] + s0 * d2),
+        _hull_slack(normals, offsets, a[0] + s1 * d0, a[1] + s1 * d1, a[2] + s1 * d2),
+    )
+    K = normals.shape[0]
+    for i in range(K):
+        gi0 = offsets[i] - (normals[i, 0] * a[0] + normals[i, 1] * a[1] + normals[i, 2] * a[2])
+        gi1 = -(normals[i, 0] * d0 + normals[i, 1] * d1 + normals[i, 2] * d2)
+        for j in range(i + 1, K):
+            gj0 = offsets[j] - (normals[j, 0] * a[0] + normals[j, 1] * a[1] + normals[j, 2] * a[2])
+            gj1 = -(normals[j, 0] * d0 + normals[j, 1] * d1 + normals[j, 2] * d2)
+            if gi1 == gj1:
+                continue
+            t = (gj0 - gi0) / (gi1 - gj1)
+            if s0 < t < s1:
+                best = max(best, _hull_slack(normals, offsets, a[0] + t * d0, a[1] + t * d1, a[2] + t * d2))
+    return max(best, 0.0)
+
+
 # --- the per-pose rule ------------------------------------------------------------------------
 
 
 @numba.njit(inline="always", **_JIT)
-def _attachments(kind, dim, pose, exits, attach, ends):
+def _attachments(kind, dim, pose, exits, attach, ends, R):
     q = exits.shape[0]
     if kind == 0:
         for s in range(q):
@@ -624,7 +732,6 @@ def _attachments(kind, dim, pose, exits, attach, ends):
         cr, sr = math.cos(pose[3]), math.sin(pose[3])
         cp, sp = math.cos(pose[4]), math.sin(pose[4])
         cy, sy = math.cos(pose[5]), math.sin(pose[5])
-        R = np.empty((3, 3))
         R[0, 0], R[0, 1], R[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
         R[1, 0], R[1, 1], R[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
         R[2, 0], R[2, 1], R[2, 2] = -sp, cp * sr, cp * cr
@@ -655,15 +762,21 @@ def _pose_conditions(
     obj_box,
     wedge,
     outline,
+    hull_kind,
+    hull_normals,
+    hull_offsets,
+    hull_plane,
     pair_shared,
     ends,
     moved,
+    rotation,
+    local,
     out,
 ):
     """Condition code, clearance and the culprit (cable, reason kind, index) of one pose."""
     q = exits.shape[0]
     n_obj = obj_owner.shape[0]
-    _attachments(kind, dim, pose, exits, attach, ends)
+    _attachments(kind, dim, pose, exits, attach, ends, rotation)
     code = 0
     clearance = np.inf
     culprit_cable, culprit_kind, culprit_index = -1, REASON_NONE, -1
@@ -769,6 +882,28 @@ def _pose_conditions(
                 if value < deepest:
                     deepest = value
                     culprit_cable, culprit_kind, culprit_index = s, REASON_OBJECT, n_obj
+        if kind == 2 and hull_kind > 0:
+            # the platform's outline, away from the attachment: the cable in the platform frame,
+            # from R^T (a_s - p) to beta_s
+            for i in range(3):
+                local[i] = (
+                    rotation[0, i] * (exits[s, 0] - pose[0])
+                    + rotation[1, i] * (exits[s, 1] - pose[1])
+                    + rotation[2, i] * (exits[s, 2] - pose[2])
+                )
+            s0, s1 = hull_interval(local, attach[s], hull_kind, hull_normals, hull_offsets, hull_plane, 0.0, 1.0 - trim)
+            if s0 <= s1:
+                hit = True
+                value = 0.0
+                if want_clearance:
+                    value = -hull_depth(local, attach[s], hull_kind, hull_normals, hull_offsets, s0, s1)
+                clearance = min(clearance, value)
+                if not want_clearance:
+                    culprit_cable, culprit_kind, culprit_index = s, REASON_OBJECT, n_obj
+                    break
+                if value < deepest:
+                    deepest = value
+                    culprit_cable, culprit_kind, culprit_index = s, REASON_OBJECT, n_obj
         for k in range(s + 1, q):
             if pair_shared[s, k] or kind == 0:
                 # a shared end: they interfere only when collinear and overlapping
@@ -833,6 +968,10 @@ def _conditions_kernel(
     obj_box,
     wedge,
     outline,
+    hull_kind,
+    hull_normals,
+    hull_offsets,
+    hull_plane,
     pair_shared,
     code,
     clearance,
@@ -844,6 +983,8 @@ def _conditions_kernel(
     for c in prange((n + chunk - 1) // chunk):
         ends = np.empty((q, dim))
         moved = np.empty((max(outline.shape[0], 1), 2))
+        rotation = np.eye(3)
+        local = np.empty(3)
         out = np.empty(5)
         for i in range(c * chunk, min(n, (c + 1) * chunk)):
             _pose_conditions(
@@ -867,9 +1008,15 @@ def _conditions_kernel(
                 obj_box,
                 wedge,
                 outline,
+                hull_kind,
+                hull_normals,
+                hull_offsets,
+                hull_plane,
                 pair_shared,
                 ends,
                 moved,
+                rotation,
+                local,
                 out,
             )
             code[i] = np.int8(out[0])
@@ -969,6 +1116,10 @@ def compute_conditions(robot: Robot | PackedConditions, poses, *, clearance: boo
             packed.obj_box,
             packed.wedge,
             packed.outline,
+            packed.hull_kind,
+            packed.hull_normals,
+            packed.hull_offsets,
+            packed.hull_plane,
             packed.pair_shared,
             code,
             values,
