@@ -9,8 +9,9 @@ end-effector's point for a point mass, ``p + R β_s`` for a rigid platform).
     Some cable's length ``‖a_s − b_s‖`` lies outside its limits ``[l_min, l_max]``.
 ``interference``
     Some cable meets (touching counts) an obstacle, another base's body, its own base's body
-    away from its exit point, the platform's outline away from its attachment (planar bodies:
-    the convex hull of the attachment points), or another cable. Cables that share an end by
+    away from its exit point, the platform's outline away from its attachment (the convex hull
+    of the attachment points: a polygon for a planar body, a polytope or a flat polygon for a
+    rigid body, `hull_interval`), or another cable. Cables that share an end by
     design (every cable of a point mass meets at P) interfere only when they are collinear
     and overlap. "Away from its exit point": the cable with its first `OWN_BODY_TRIM` m cut
     off, so a cable that leaves its base's outline from a point on it is fine, and one that
