@@ -402,6 +402,7 @@ def test_condition_figures_draw_every_condition(tmp_path, monkeypatch):
         "conditions_spatial.png",
         "conditions_dynamic_workspace.png",
         "conditions_dynamic_path.png",
+        "conditions_dynamic_turn.png",
     ]
     assert all(p.stat().st_size > 10_000 for p in paths)
     # the panels show the condition they are about

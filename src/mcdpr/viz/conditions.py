@@ -387,8 +387,9 @@ def make_condition_figures(out_dir, *, with_simulation: bool = True) -> list[Pat
         "conditions_cables.png": lambda: figure_cables_and_platform(planar_body_scene(), CONDITION_POSES["cables"]),
         "conditions_clearance.png": lambda: figure_clearance(scene),
         "conditions_spatial.png": lambda: figure_spatial_scene(load_robot(example_path("warehouse_3d"))),
-        "conditions_dynamic_workspace.png": lambda: figure_dynamic_workspace(bundled, [[-5.0, 5.0], [-3.0, 3.0]]),
+        "conditions_dynamic_workspace.png": lambda: figure_dynamic_workspace(scene, [[-5.0, 5.0], [-3.0, 3.0]]),
         "conditions_dynamic_path.png": lambda: figure_dynamic_trajectory(bundled, path, times, simulation),
+        "conditions_dynamic_turn.png": lambda: _turn(load_robot(example_path("warehouse_3d"))),
     }
     written = []
     for name, make in jobs.items():
@@ -407,6 +408,20 @@ def figure_spatial_scene(robot: Robot):
     heights = [0.15, 0.4, 0.8, 1.2]
     fig = figure_volume_slices(robot, vmap, heights)
     fig.suptitle(f"{robot.name}: workspace slices at zero orientation, every class, conditions first", fontsize=10)
+    return fig
+
+
+def _turn(robot: Robot):
+    """The margins along examples/trajectory_turn.csv (a 6-DoF platform pitching ever faster)."""
+    from mcdpr._files import read_points_csv
+    from mcdpr.analysis.trajectory import analyse_trajectory
+    from mcdpr.model.file import example_path
+    from mcdpr.statics.platform import pose_columns
+    from mcdpr.viz.figures import figure_margins_along_path
+
+    poses, extra = read_points_csv(example_path("trajectory_turn.csv"), pose_columns(robot))
+    fig = figure_margins_along_path(robot, analyse_trajectory(robot, poses, times=extra["t"]))
+    fig.axes[0].set_title(f"{robot.name}: a platform pitching ever faster (trajectory_turn.csv)", fontsize=9)
     return fig
 
 
