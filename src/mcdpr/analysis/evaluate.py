@@ -138,9 +138,9 @@ def evaluate(robot: Robot, poses, *, method: EvaluationMethod = "minkowski", cle
     """
     if method not in ("minkowski", "hsm", "hull"):
         raise ValueError(f"unknown method {method!r}; expected 'minkowski', 'hsm' or 'hull'")
-    if robot.requirement_turns_with_the_platform and len(as_pose_array(robot, poses)[0]):
+    P = as_pose_array(robot, poses)[0] if robot.requirement_turns_with_the_platform else None
+    if P is not None and len(P):
         # the required set turns with the platform's inertia, R I R^T: one evaluation per orientation
-        P, _ = as_pose_array(robot, poses)
         angles, inverse = np.unique(P[:, 3:], axis=0, return_inverse=True)
         inverse = np.asarray(inverse).ravel()
         groups = [np.flatnonzero(inverse == k) for k in range(len(angles))]
@@ -176,7 +176,7 @@ def concatenate_evaluations(parts: list[Evaluation], indices: list[np.ndarray], 
     the poses ``indices[k]`` (together every pose once)."""
     first = parts[0]
 
-    def join(name, dtype=float):
+    def join(name):
         if getattr(first, name) is None:
             return None
         out = np.empty((n, *getattr(first, name).shape[1:]), dtype=getattr(first, name).dtype)
