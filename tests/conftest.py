@@ -36,6 +36,34 @@ settings.register_profile("long", max_examples=2000, deadline=None, suppress_hea
 settings.load_profile(os.environ.get("MCDPR_HYPOTHESIS_PROFILE", "ci"))
 
 
+def _without_local_constants() -> None:
+    """Make the "ci" run the same whatever the tests before it imported.
+
+    Hypothesis mixes the numeric literals of the project's *loaded* modules into its examples
+    ("local constants", collected from ``sys.modules`` at the first draw). Which examples a
+    derandomized test runs then depends on which mcdpr modules earlier tests happened to import
+    (a test file run alone and in the full suite see different robots) and changes whenever
+    anyone adds a module. The fixed run this profile promises needs a fixed pool: the global
+    constants only. (Hypothesis internals: when they move, nothing is patched.)
+    """
+    try:
+        from hypothesis.internal.conjecture import providers
+    except ImportError:  # pragma: no cover - another Hypothesis layout
+        return
+    local = getattr(providers, "_local_constants", None)
+    if local is None or not hasattr(providers, "_get_local_constants"):  # pragma: no cover
+        return
+    empty = type(local)(
+        **{name: type(getattr(local, name))() for name in ("integers", "bytes", "strings")},
+        floats=type(local.floats)(key=local.floats.key),
+    )
+    providers._get_local_constants = lambda: empty
+
+
+if os.environ.get("MCDPR_HYPOTHESIS_PROFILE", "ci") == "ci":
+    _without_local_constants()
+
+
 CLASS_COLUMNS = ("feasible", "slipping", "tipping", "infeasible")
 
 

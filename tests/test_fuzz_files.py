@@ -133,9 +133,17 @@ def _run_cli(argv):
     return code, out.getvalue(), err.getvalue()
 
 
+def _without_warnings(err: str) -> list[str]:
+    """The lines of stderr less the robot file's sanity warnings (one line each, never errors)."""
+    lines = err.splitlines()
+    warnings = [line for line in lines if line.startswith("mcdpr: warning: ")]
+    assert all("\n" not in w and "nan" not in w.lower() for w in warnings)
+    return [line for line in lines if not line.startswith("mcdpr: warning: ")]
+
+
 def assert_one_line_error(code, err, *words):
     assert code == 2, err
-    lines = err.splitlines()
+    lines = _without_warnings(err)
     assert len(lines) == 1, err
     assert lines[0].startswith("mcdpr: error: "), err
     assert "Traceback" not in err
@@ -183,7 +191,8 @@ def test_mutated_files_load_or_name_the_file(tmp_path, data, fmt):
         count_cases("fuzzed files: loaded", 0, 1)
     code, out, err = _run_cli(["check", str(path)])
     if code == 0:
-        assert err == "" and "valid robot file" in out and "nan" not in out.lower()
+        assert _without_warnings(err) == [] and "valid robot file" in out and "nan" not in out.lower()
+        assert err.count("mcdpr: warning: ") == out.count("  warning: ")
     else:
         assert_one_line_error(code, err, str(path))
 

@@ -97,7 +97,10 @@ def _emptiness_slack(robot, pose) -> float:
             # sign * (constant + row . t) >= s * arm
             rows.append(np.concatenate([-sign * moment_row, [arm]]))
             rhs.append(sign * constant)
-        scale = robot.force_scale  # HiGHS works to absolute tolerances: solve in units of it
+        # HiGHS works to absolute tolerances and takes numbers beyond 1e20 as infinite: solve in
+        # units of the larger of the force scale and the base's weight (a base may weigh 1e200
+        # times its cables' t_max, and then the LP would lose its weight).
+        scale = max(robot.force_scale, base.mass * robot.gravity)
         bounds = [(c.t_min / scale, c.t_max / scale) for c in base.cables] + [(None, None)]
         cost = np.zeros(len(base.cables) + 1)
         cost[-1] = -1.0
@@ -303,20 +306,36 @@ def test_raising_a_base_mass_never_shrinks_the_feasible_set(case, data):
     count_cases("raising a base mass", 1, len(P), before.status_labels)
 
 
-@given(robots_and_poses(cog_inside=False, balanced=False), st.data())  # see docs/reliability.md
+def _overhung_contact(base) -> np.ndarray:
+    """The contact a base's centre of gravity is beyond (its weight tips the base over it)."""
+    xs = base.contacts[:, 0]
+    return base.contacts[int(np.argmax(xs))] if base.center_of_mass[0] > xs.max() else base.contacts[int(np.argmin(xs))]
+
+
+@given(robots_and_poses(cog_inside=False, max_bases=2), st.data())  # see docs/reliability.md
 @budget(2.0)
-def test_raising_the_mass_of_an_overhanging_base_never_enlarges_the_feasible_set(case, data):
-    """The converse, which is what is true when the centre of gravity is outside the contacts: the
-    weight's moment then pushes the base over one contact, more weight tips it sooner, and the
-    feasible set can only shrink (the class never gets better)."""
+def test_an_overhanging_base_heavier_than_its_cables_can_hold_tips_at_every_pose(case, data):
+    """A base whose centre of gravity ``g`` is beyond its contact ``c`` stays down only if its
+    cables' moment about ``c`` is at least the weight's, ``m g |g_x − c_x|`` (the other contacts'
+    forces push the same way as the weight). A cable of tension ``t ≤ t_max`` from exit point
+    ``a`` gives at most ``t_max |a − c|`` about ``c``, whatever the pose. So with
+    ``m g |g_x − c_x| > Σ t_max |a − c|`` its tension space is empty at every pose: ``A_2`` empty
+    (margin −inf), no pose feasible, and ``A_1`` (the cables alone) unchanged."""
     robot, P = case
     j = data.draw(st.integers(0, len(robot.bases) - 1))
-    factor = data.draw(st.floats(1.0, 10.0))
-    heavier = _with_base_mass(robot, j, robot.bases[j].mass * factor + 1e-3 * robot.force_scale * (factor - 1.0))
-    before, after = mcdpr.evaluate(robot, P), mcdpr.evaluate(heavier, P)
-    clear = np.minimum(np.abs(after.margin), np.abs(after.cable_margin)) > BAND * robot.force_scale
-    assert np.all(after.status[clear] <= before.status[clear])
-    count_cases("raising an overhanging base's mass", 1, len(P), before.status_labels)
+    base = replace(robot.bases[j], fixed=False)
+    c = _overhung_contact(base)
+    lever = abs(base.center_of_mass[0] - c[0])
+    holding = sum(cable.t_max * float(np.linalg.norm(cable.exit_point - c)) for cable in base.cables)
+    factor = data.draw(st.floats(1.1, 10.0))
+    mass = factor * holding / (robot.gravity * lever) + base.mass  # weight's moment > 1.1 x the bound
+    note(f"base {j}: lever {lever:g} m, cables' largest moment {holding:g} N m, mass {mass:g} kg")
+    mobile = replace(robot, bases=robot.bases[:j] + (base,) + robot.bases[j + 1 :])
+    before, after = mcdpr.evaluate(mobile, P), mcdpr.evaluate(_with_base_mass(mobile, j, mass), P)
+    assert after.margin.tolist() == [-np.inf] * len(P)
+    assert not np.any(after.status == Status.FEASIBLE)
+    np.testing.assert_array_equal(after.cable_margin, before.cable_margin)
+    count_cases("an overhanging base too heavy to hold", 1, len(P), before.status_labels)
 
 
 def test_an_overhanging_base_is_a_counterexample_to_mass_monotonicity():
@@ -337,6 +356,29 @@ def test_an_overhanging_base_is_a_counterexample_to_mass_monotonicity():
     heavy = mcdpr.evaluate(_with_base_mass(robot, 0, 100.0), pose)
     assert light.status_labels.tolist() == ["feasible"]
     assert heavy.status_labels.tolist() == ["tipping"]
+
+
+def test_a_heavier_overhanging_base_can_make_a_tipping_pose_feasible():
+    """The other direction: more weight can also help an overhanging base. The same base and
+    cable, but R asks for t = 20 N. About the left contact the cable's pull lifts the base unless
+    ``m_Cl = -1.2 m g + t <= 0``, i.e. t <= 11.77 N for 1 kg (tipping) and t <= 23.54 N for 2 kg;
+    about the right contact 2 kg needs t >= 0.2 m g = 3.92 N: feasible."""
+    base = mcdpr.Base(
+        "M1",
+        1.0,
+        np.array([1.2, 0.2]),  # right of the right contact
+        np.array([[0.0, 0.0], [1.0, 0.0]]),
+        (mcdpr.Cable("C11", np.array([0.0, 1.0]), 0.0, 100.0),),
+    )
+    robot = mcdpr.Robot(
+        "overhang", (base,), end_effector_mass=0.0, gravity=9.81, required_wrench_set=np.array([[20.0, 0.0]])
+    )
+    pose = [[-1.0, 1.0]]
+    light = mcdpr.evaluate(robot, pose)
+    heavy = mcdpr.evaluate(_with_base_mass(robot, 0, 2.0), pose)
+    assert light.status_labels.tolist() == ["tipping"]
+    assert heavy.status_labels.tolist() == ["feasible"]
+    assert light.cable_margin[0] == heavy.cable_margin[0]
 
 
 # --- scaling ------------------------------------------------------------------------------------

@@ -87,7 +87,7 @@ def test_trajectory_without_times_and_with_an_infeasible_waypoint(tmp_path, robo
         ("x,z\n1,0.2\n", "header must start with x,y"),
         ("x,y\n1,abc\n", "line 2, column y: not a number"),
         ("x,y,t\n1,0.2,0\n1,0.3,0\n", "line 3, column t: times must be increasing"),
-        ("x,y,speed\n1,0.2,0\n", "unknown column 'speed'"),
+        ("x,y,t\n1,0.2,soon\n", "line 2, column t: not a number"),
         ("x,y\n0.25,0.3\n", "exit point of cable C21"),
         ("x,y\n1,0.2,3\n", "line 2: expected 2 values"),
     ],

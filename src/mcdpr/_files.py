@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
 import tempfile
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -105,15 +107,68 @@ def format_float(value: float) -> str:
     return repr(float(value)) if math.isfinite(value) else ("inf" if value > 0 else "-inf")
 
 
-def read_points_csv(path, columns: tuple[str, ...]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """Read a CSV with a header that starts with ``columns`` (extra numeric columns are kept).
+@dataclass(frozen=True)
+class PointTable:
+    """A CSV of poses as the user wrote it: the pose columns as numbers, every other column as text.
 
-    Returns the ``(N, len(columns))`` array and the extra columns by name.
+    ``header`` is the header as written (stripped), ``cells`` the rows' cells as written,
+    ``poses`` the ``(N, len(columns))`` numbers of the leading pose columns, ``lines`` the line
+    number of each row in the file, and ``extra`` the other columns' cells by (lower-case) name.
+    """
+
+    header: list[str]
+    cells: list[list[str]]
+    poses: np.ndarray
+    lines: list[int]
+    extra: dict[str, list[str]]
+
+    @property
+    def extra_header(self) -> list[str]:
+        return self.header[self.poses.shape[1] :]
+
+    def extra_cells(self, k: int) -> list[str]:
+        """Row ``k``'s cells of the extra columns, unchanged."""
+        return self.cells[k][self.poses.shape[1] :]
+
+    def numeric(self, name: str) -> np.ndarray:
+        """An extra column as finite numbers (an error names the line of a cell that is not)."""
+        key = self.header_keys.index(name)
+        values = np.empty(len(self.cells))
+        for k, row in enumerate(self.cells):
+            values[k] = _finite_cell(self.path, self.lines[k], name, row[key])
+        return values
+
+    @property
+    def header_keys(self) -> list[str]:
+        return [cell.lower() for cell in self.header]
+
+    path: str = ""
+
+
+def _finite_cell(path, line: int, column: str, cell: str) -> float:
+    try:
+        value = float(cell)
+    except ValueError:
+        raise McdprError(f"{path}: line {line}, column {column}: not a number: {cell.strip()!r}") from None
+    if not math.isfinite(value):
+        raise McdprError(f"{path}: line {line}, column {column}: not a finite number: {cell.strip()!r}")
+    return value
+
+
+def read_point_table(path, columns: tuple[str, ...]) -> PointTable:
+    """Read a CSV whose header starts with ``columns`` (the pose), keeping every other column as text.
+
+    Accepts a UTF-8 byte-order mark (as Excel writes) and blank lines; errors name the file and
+    the line (as counted in the file).
     """
     path = Path(path)
     try:
-        with open(path, encoding="utf-8", newline="") as f:
-            rows = list(csv.reader(f))
+        with open(path, encoding="utf-8-sig", newline="") as f:
+            reader = csv.reader(f)
+            rows = []
+            for row in reader:
+                if any(cell.strip() for cell in row):
+                    rows.append((reader.line_num, row))
     except FileNotFoundError:
         raise McdprError(f"{path}: no such file") from None
     except IsADirectoryError:
@@ -122,25 +177,40 @@ def read_points_csv(path, columns: tuple[str, ...]) -> tuple[np.ndarray, dict[st
         raise McdprError(f"{path}: is not UTF-8 text") from None
     except csv.Error as error:
         raise McdprError(f"{path}: malformed CSV: {error}") from None
-    rows = [r for r in rows if any(cell.strip() for cell in r)]
     if not rows:
         raise McdprError(f"{path}: empty file, expected a header {','.join(columns)}")
-    header = [cell.strip().lower() for cell in rows[0]]
-    if header[: len(columns)] != list(columns) or len(set(header)) != len(header):
-        raise McdprError(f"{path}: line 1: header must start with {','.join(columns)}, got {','.join(rows[0])}")
+    header_line, raw_header = rows[0]
+    header = [cell.strip() for cell in raw_header]
+    keys = [cell.lower() for cell in header]
+    if keys[: len(columns)] != list(columns) or len(set(keys)) != len(keys) or "" in keys:
+        raise McdprError(
+            f"{path}: line {header_line}: header must start with {','.join(columns)} and name every column "
+            f"once, got {','.join(raw_header)}"
+        )
     if len(rows) == 1:
         raise McdprError(f"{path}: no data rows after the header")
-    values = np.empty((len(rows) - 1, len(header)))
-    for i, row in enumerate(rows[1:], start=2):
+    poses = np.empty((len(rows) - 1, len(columns)))
+    for k, (line, row) in enumerate(rows[1:]):
         if len(row) != len(header):
-            raise McdprError(f"{path}: line {i}: expected {len(header)} values, got {len(row)}")
-        for k, cell in enumerate(row):
-            try:
-                value = float(cell)
-            except ValueError:
-                raise McdprError(f"{path}: line {i}, column {header[k]}: not a number: {cell.strip()!r}") from None
-            if not math.isfinite(value):
-                raise McdprError(f"{path}: line {i}, column {header[k]}: not a finite number: {cell.strip()!r}")
-            values[i - 2, k] = value
-    extra = {name: values[:, k] for k, name in enumerate(header) if k >= len(columns)}
-    return values[:, : len(columns)], extra
+            raise McdprError(f"{path}: line {line}: expected {len(header)} values ({','.join(header)}), got {len(row)}")
+        for i in range(len(columns)):
+            poses[k, i] = _finite_cell(path, line, keys[i], row[i])
+    cells = [row for _, row in rows[1:]]
+    extra = {keys[i]: [row[i] for row in cells] for i in range(len(columns), len(header))}
+    return PointTable(header, cells, poses, [line for line, _ in rows[1:]], extra, str(path))
+
+
+def read_points_csv(path, columns: tuple[str, ...]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Read a CSV with a header that starts with ``columns`` (extra columns must be numbers).
+
+    Returns the ``(N, len(columns))`` array and the extra columns by name.
+    """
+    table = read_point_table(path, columns)
+    return table.poses, {name: table.numeric(name) for name in table.extra}
+
+
+def csv_line(cells) -> str:
+    """One CSV row (quoted where a cell needs it), without the line end."""
+    out = io.StringIO()
+    csv.writer(out, lineterminator="").writerow(cells)
+    return out.getvalue()

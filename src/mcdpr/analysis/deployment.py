@@ -100,7 +100,9 @@ def _tipping_bases(robot: Robot, offsets: np.ndarray, poses: np.ndarray, status:
     return tuple(out)
 
 
-def analyse_deployment(robot: Robot, times, poses, offsets, *, resolution=None, bounds=None) -> Deployment:
+def analyse_deployment(
+    robot: Robot, times, poses, offsets, *, resolution=None, bounds=None, progress=None
+) -> Deployment:
     """Margins, class and tipping bases at each configuration of a plan, and the size of each class
     of the workspace in each configuration.
 
@@ -113,6 +115,8 @@ def analyse_deployment(robot: Robot, times, poses, offsets, *, resolution=None, 
         Cells of the workspace grid per axis: default (240, 140) planar, (36, 30, 24) spatial.
     bounds : list of (lo, hi), optional
         The grid's box; default `deployment_bounds`.
+    progress : callable, optional
+        ``progress(done, K)`` as the configurations' maps are computed.
     """
     times = np.asarray(times, dtype=float)
     P, _ = as_pose_array(robot, poses)
@@ -131,8 +135,15 @@ def analyse_deployment(robot: Robot, times, poses, offsets, *, resolution=None, 
     if robot.is_planar_point:
         X, Y = np.meshgrid(*grid)
         cells = np.column_stack([X.ravel(), Y.ravel()])
-        m, c, defined = planar_engine.placement_margins(robot, offs[:, :, 0], cells)
-        maps = classify_nd(np.where(defined, m, -np.inf), np.where(defined, c, -np.inf)).reshape(K, *X.shape)
+        # In groups of configurations, so that progress can be reported (each placement is independent).
+        step = K if progress is None else max(1, -(-K // 20))
+        parts = []
+        for k0 in range(0, K, step):
+            m, c, defined = planar_engine.placement_margins(robot, offs[k0 : k0 + step, :, 0], cells)
+            parts.append(classify_nd(np.where(defined, m, -np.inf), np.where(defined, c, -np.inf)))
+            if progress is not None:
+                progress(min(k0 + step, K), K)
+        maps = np.concatenate(parts).reshape(K, *X.shape)
     else:
         maps = []
         for k in range(K):
@@ -145,6 +156,8 @@ def analyse_deployment(robot: Robot, times, poses, offsets, *, resolution=None, 
             else:
                 vm = compute_planar_map(placed, x_range=box[0], y_range=box[1], resolution=res, orientation=angles)
             maps.append(vm.status)
+            if progress is not None:
+                progress(k + 1, K)
         maps = np.array(maps, dtype=np.int8)
     key = "volume_m3" if spatial else "area_m2"
     summaries = [class_summary(mp, cell, key, models_slip=robot.has_friction) for mp in maps]

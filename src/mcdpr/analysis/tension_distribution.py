@@ -309,7 +309,7 @@ def contact_forces(robot: Robot, poses, tensions) -> np.ndarray:
     return np.stack([m[..., 1] / width, -m[..., 0] / width], axis=-1)
 
 
-def distribute_tensions(robot: Robot, poses, *, force=None, tipping: bool = True) -> TensionDistribution:
+def distribute_tensions(robot: Robot, poses, *, force=None, tipping: bool = True, progress=None) -> TensionDistribution:
     """Tensions within the limits that apply ``force`` on the end-effector and keep the bases down.
 
     Parameters
@@ -371,6 +371,8 @@ def distribute_tensions(robot: Robot, poses, *, force=None, tipping: bool = True
     slack = np.zeros(n)
     reasons = [""] * n
     for k in range(n):
+        if progress is not None and k:
+            progress(k, n)  # one call per pose (`progress(done, total)`), the last after the loop
         u = U[k]
         W = u.T
         rows = _rows(robot, P[k], u, tipping=tipping)
@@ -385,6 +387,8 @@ def distribute_tensions(robot: Robot, poses, *, force=None, tipping: bool = True
         tensions[k] = np.clip(t, t_min, t_max)
         feasible[k] = True
         slack[k] = np.min((rows.b - rows.A @ tensions[k]) / rows.scale, initial=np.inf)
+    if progress is not None:
+        progress(n, n)
     forces = np.zeros((n, p, 2))
     if feasible.any():
         forces[feasible] = contact_forces(robot, P[feasible], tensions[feasible])

@@ -235,7 +235,7 @@ class TrajectoryAnalysis:
         return self.stabilising.reasons if self.has_tensions else ("",) * len(self)
 
 
-def analyse_trajectory(robot: Robot, path, *, times=None) -> TrajectoryAnalysis:
+def analyse_trajectory(robot: Robot, path, *, times=None, progress=None) -> TrajectoryAnalysis:
     """Predict the status, margins, tensions and contact forces at every waypoint of ``path``.
 
     Parameters
@@ -247,6 +247,8 @@ def analyse_trajectory(robot: Robot, path, *, times=None) -> TrajectoryAnalysis:
         mass also tensions and contact forces.
     times : array_like, shape (N,), optional
         Times of the waypoints, s, increasing.
+    progress : callable, optional
+        ``progress(done, total)`` as the tension distributions advance (two per waypoint).
 
     Returns
     -------
@@ -275,12 +277,17 @@ def analyse_trajectory(robot: Robot, path, *, times=None) -> TrajectoryAnalysis:
     if times is not None:
         acc, dynamic = evaluate_dynamics(robot, times, P)
         omega = path_motion(robot, times, P)[1]
+    n = len(P)
+
+    def part(offset):
+        return None if progress is None else (lambda done, total: progress(offset + done, 2 * n))
+
     return TrajectoryAnalysis(
         poses=P,
         times=times,
         evaluation=evaluate(robot, P),
-        stabilising=distribute_tensions(robot, P) if planar else None,
-        cable_limited=distribute_tensions(robot, P, tipping=False) if planar else None,
+        stabilising=distribute_tensions(robot, P, progress=part(0)) if planar else None,
+        cable_limited=distribute_tensions(robot, P, tipping=False, progress=part(n)) if planar else None,
         accelerations=acc,
         dynamic=dynamic,
         angular_velocities=omega,

@@ -224,9 +224,10 @@ def _orientation(robot: Robot, orientation) -> np.ndarray:
 
 
 def default_bounds_nd(robot: Robot) -> list[tuple[float, float]]:
-    """A box around the exit points: their horizontal extent and from the ground to the highest."""
-    exits = robot.exit_points
-    lo, hi = exits.min(axis=0), exits.max(axis=0)
+    """A box around the robot: the horizontal extent of its exit points and of its bases' contacts
+    (so that every base is in the frame), and from the ground to the highest exit point."""
+    points = np.vstack([robot.exit_points] + [b.contacts for b in robot.bases])
+    lo, hi = points.min(axis=0), points.max(axis=0)
     pad = 0.05 * (hi - lo).max()
     bounds = [(float(lo[i] - pad), float(hi[i] + pad)) for i in range(robot.dim - 1)]
     bounds.append((0.0, float(hi[-1] + pad)))

@@ -9,7 +9,7 @@ from __future__ import annotations
 import sys
 import time
 
-from mcdpr.cli.common import finite, load_robot_arg, positive_int, progress_bar
+from mcdpr.cli.common import finite, load_robot_arg, positive_int
 
 
 def cmd_schema(args) -> int:
@@ -27,8 +27,13 @@ def cmd_schema(args) -> int:
 
 
 def cmd_check(args) -> int:
+    from mcdpr.analysis.sanity import robot_warnings
+
     robot = load_robot_arg(args.robot)
-    print(f"{args.robot}: valid robot file")
+    warnings = robot_warnings(robot)
+    print(f"{args.robot}: valid robot file" + (f", {len(warnings)} warning(s)" if warnings else ""))
+    for warning in warnings:
+        print(f"  warning: {warning}")
     print(f"  name: {robot.name}")
     if robot.source:
         print(f"  source: {robot.source}")
@@ -122,11 +127,6 @@ def cmd_aws(args) -> int:
     return 0
 
 
-def _csv_text(text: str) -> str:
-    """A CSV cell: quoted when it holds a comma or a quote (names in robot files may)."""
-    return '"' + text.replace('"', '""') + '"' if ("," in text or '"' in text) else text
-
-
 def _conditions_line(robot, pose, status):
     """The class at one pose once the geometric conditions are checked, why it is unusable, and
     the JSON fields ``class``, ``clearance`` and ``reason`` (the rule of
@@ -150,29 +150,61 @@ def _conditions_line(robot, pose, status):
     return code, text, fields
 
 
+OUTPUT_COLUMNS = ("margin", "cable_margin", "status")
+
+
+def _output_header(table, added, path):
+    """The input header (every column carried through) followed by ``added``; no name twice."""
+    from mcdpr.errors import McdprError
+
+    for name in added:
+        if name in table.header_keys:
+            raise McdprError(f"{path}: line {table.lines[0] - 1}: column {name!r} is an output column; rename it")
+    return table.header + list(added)
+
+
+def _with_extra_columns(table, header, path):
+    """An output ``header`` followed by the input's extra columns (all but x, y, t), unchanged."""
+    from mcdpr.errors import McdprError
+
+    extra = [name for name in table.extra_header if name.lower() != "t"]
+    taken = {h.lower() for h in header}
+    for name in extra:
+        if name.lower() in taken:
+            raise McdprError(f"{path}: line {table.lines[0] - 1}: column {name!r} is an output column; rename it")
+    return list(header) + extra
+
+
 def cmd_evaluate(args) -> int:
-    from mcdpr._files import check_output_path, format_float, read_points_csv, write_text
+    from mcdpr._files import check_output_path, csv_line, format_float, read_point_table, write_text
     from mcdpr.analysis.evaluate import evaluate
+    from mcdpr.cli.long_work import announce_compile, engine_of
     from mcdpr.statics.platform import pose_columns
 
     robot = load_robot_arg(args.robot)
     check_output_path(args.output, (".csv",))
     columns = pose_columns(robot)  # x,y | x,y,z | x,y,theta | x,y,z,roll,pitch,yaw
-    poses, _ = read_points_csv(args.poses, columns)
+    table = read_point_table(args.poses, columns)
+    poses = table.poses
+    header = _output_header(table, OUTPUT_COLUMNS, args.poses)
     from mcdpr.errors import PoseError
 
+    if args.method == "minkowski":
+        announce_compile(engine_of(robot) if robot.is_planar_point else "general_margins")
     try:
-        ev = evaluate(robot, poses, method=args.method)
+        ev = _evaluate_with_progress(robot, poses, args.method, evaluate)
     except PoseError as error:
         raise PoseError(f"{args.poses}: {error}") from None
     extra = ev.clearance is not None
-    lines = [",".join(columns) + ",margin,cable_margin,status" + (",clearance,reason" if extra else "")]
+    if extra:
+        header = _output_header(table, (*OUTPUT_COLUMNS, "clearance", "reason"), args.poses)
+    lines = [csv_line(header)]
     labels = ev.status_labels
-    for k, (pose, m, c, s) in enumerate(zip(poses, ev.margin, ev.cable_margin, labels, strict=True)):
-        line = ",".join(format_float(v) for v in pose) + f",{format_float(m)},{format_float(c)},{s}"
+    for k, (m, c, s) in enumerate(zip(ev.margin, ev.cable_margin, labels, strict=True)):
+        row = table.cells[k] + [format_float(m), format_float(c), str(s)]
         if extra:
-            line += f",{format_float(ev.clearance[k])},{_csv_text(ev.reasons[k])}"
-        lines.append(line)
+            row += [format_float(ev.clearance[k]), ev.reasons[k]]
+        lines.append(csv_line(row))
     write_text(args.output, "\n".join(lines) + "\n")
     counts = ev.counts()
     routes = ", ".join(f"{name} {n}" for name, n in ev.routes.items() if n)
@@ -181,25 +213,100 @@ def cmd_evaluate(args) -> int:
     return 0
 
 
-def cmd_workspace(args) -> int:
+def _evaluate_with_progress(robot, poses, method, evaluate):
+    """`evaluate` in chunks (about a second each, and at least twenty of them), with an estimate
+    (runs > 10 s) and progress on stderr."""
     import numpy as np
 
-    from mcdpr._files import check_output_path, dumps_json, write_atomically, write_figure, write_text
-    from mcdpr.analysis.workspace import compute_workspace
+    from mcdpr.analysis.evaluate import concatenate_evaluations
+    from mcdpr.cli.long_work import announce_estimate, progress_reporter
+
+    n = len(poses)
+    probe = min(n, 8 if method != "minkowski" else 4096)
+    start = time.perf_counter()
+    first = evaluate(robot, poses[:probe], method=method)
+    if probe == n:
+        return first
+    rate = probe / max(time.perf_counter() - start, 1e-9)
+    announce_estimate("evaluate", n, rate)
+    progress = progress_reporter("evaluate")
+    chunk = max(probe, min(int(rate * 1.0), -(-(n - probe) // 20)))
+    parts, indices = [first], [np.arange(probe)]
+    for begin in range(probe, n, chunk):
+        parts.append(evaluate(robot, poses[begin : begin + chunk], method=method))
+        indices.append(np.arange(begin, min(n, begin + chunk)))
+        progress(min(n, begin + chunk), n)
+    return concatenate_evaluations(parts, indices, n)
+
+
+def _map_plan(robot, args, ranges, label="workspace"):
+    """The grid of a map: the user's ``--resolution``, or one that takes a few seconds at the measured
+    rate; an estimate on stderr before a run of more than 10 s. Returns (resolution, progress)."""
+    from mcdpr.cli.long_work import (
+        announce_compile,
+        announce_estimate,
+        default_resolution,
+        engine_of,
+        measure_map_rate,
+        progress_reporter,
+    )
+
+    announce_compile(engine_of(robot))
+    rate = measure_map_rate(robot, method=getattr(args, "method", "minkowski"), orientation=args.orientation)
+    if args.resolution is None:
+        resolution = default_resolution(ranges, rate)
+    else:
+        resolution = tuple(args.resolution)
+        if len(ranges) == 3 and len(resolution) == 2:
+            resolution = (*resolution, default_resolution(ranges, rate)[2])
+    cells = 1
+    for n in resolution:
+        cells *= n
+    announce_estimate(label, cells, rate, hint="--resolution sets the grid")
+    return resolution, progress_reporter(label), rate
+
+
+SAVE_SUFFIXES = (".npz", ".vti")
+
+
+def _save_map_outputs(args, wmap) -> None:
+    from mcdpr.analysis.export import save_map
+
+    for path in (args.save, args.csv):
+        if path:
+            save_map(path, wmap)
+            print(f"  saved: {path}")
+
+
+def cmd_workspace(args) -> int:
+
+    from mcdpr._files import check_output_path, dumps_json, write_figure, write_text
+    from mcdpr.analysis.workspace import compute_workspace, default_bounds
+    from mcdpr.errors import McdprError
 
     robot = load_robot_arg(args.robot)
     if not robot.is_planar_point:
-        return workspace_nd(robot, args, progress_bar("workspace"))
-    if len(args.resolution) != 2 or args.z_range or args.orientation:
-        from mcdpr.errors import McdprError
-
+        return workspace_nd(robot, args)
+    if args.resolution is not None and len(args.resolution) != 2:
         raise McdprError(
-            f"{args.robot}: a planar point-mass robot takes --resolution NX NY, no --z-range or --orientation"
+            f"--resolution: {args.robot} is a planar robot: give NX NY, got {len(args.resolution)} value(s)"
         )
-    for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.save, (".npz",)), (args.json, (".json",))):
+    if args.z_range:
+        raise McdprError(f"--z-range: {args.robot} is a planar robot; --z-range is for spatial robots")
+    if args.orientation:
+        raise McdprError(f"--orientation: {args.robot} has a point-mass end-effector, which has no orientation")
+    for path, suffixes in (
+        (args.output, (".png", ".pdf", ".svg")),
+        (args.save, SAVE_SUFFIXES),
+        (args.json, (".json",)),
+        (args.csv, (".csv",)),
+    ):
         if path:
             check_output_path(path, suffixes)
-    nx, ny = args.resolution
+    bounds = default_bounds(robot)
+    ranges = [tuple(args.x_range) if args.x_range else bounds[0], tuple(args.y_range) if args.y_range else bounds[1]]
+    (nx, ny), progress, _ = _map_plan(robot, args, ranges)
+    rows = None if args.method == "minkowski" else max(1, int(2000 // nx))
     start = time.perf_counter()
     wmap = compute_workspace(
         robot,
@@ -207,7 +314,8 @@ def cmd_workspace(args) -> int:
         y_range=tuple(args.y_range) if args.y_range else None,
         resolution=(nx, ny),
         method=args.method,
-        progress=progress_bar("workspace"),
+        rows_per_chunk=rows,
+        progress=progress,
     )
     elapsed = time.perf_counter() - start
     summary = wmap.summary()
@@ -218,8 +326,7 @@ def cmd_workspace(args) -> int:
         print(f"  {label:<12}{row['cells']:>10}{row['fraction']:>10.4f}{row['area_m2']:>12.4f}")
     print(f"  evaluated {nx * ny} poses in {elapsed:.3f} s ({nx * ny / elapsed:,.0f} poses/s, method {args.method})")
     _print_margins(wmap)
-    if args.save:
-        write_atomically(args.save, lambda tmp: np.savez_compressed(open(tmp, "wb"), **_map_arrays(wmap)))
+    _save_map_outputs(args, wmap)
     if args.json:
         data = {
             "robot": robot.name,
@@ -237,25 +344,9 @@ def cmd_workspace(args) -> int:
         if args.show == "margin":
             write_figure(lambda: figure_margin_map(robot, wmap), args.output)
         else:
-            write_figure(lambda: figure_7b(robot, wmap), args.output)
+            write_figure(lambda: figure_7b(robot, wmap, palette=args.palette), args.output)
         print(f"  map: {args.output}")
     return 0
-
-
-def _map_arrays(wmap) -> dict:
-    """The arrays of a map for ``--save`` (.npz): axes, classes, labels by code, every margin."""
-    from mcdpr.status import STATUS_LABELS
-
-    arrays = {"x": wmap.x, "y": wmap.y}
-    if hasattr(wmap, "z"):
-        arrays["z"] = wmap.z
-    arrays["status"] = wmap.status
-    arrays["margin"] = wmap.margin
-    arrays["cable_margin"] = wmap.cable_margin
-    if wmap.tipping_margin is not None:
-        arrays["tipping_margin"] = wmap.tipping_margin
-    arrays["status_labels"] = STATUS_LABELS
-    return arrays
 
 
 def _print_margins(wmap) -> None:
@@ -272,41 +363,62 @@ def cmd_figures(args) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
+    from mcdpr.cli.long_work import announce_compile, progress_reporter
     from mcdpr.errors import McdprError
-    from mcdpr.viz.figures import make_paper_figures
+    from mcdpr.viz.figures import make_paper_figures, make_robot_figures
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise McdprError(f"{out}: exists and is not a folder")
-    out.mkdir(parents=True, exist_ok=True)
+    progress = progress_reporter("figures", unit="figures")
     if args.conditions:
+        if args.robot is not None or args.pose:
+            raise McdprError("--conditions: draws the bundled scenes; give no robot file or --pose with it")
         from mcdpr.viz.conditions import make_condition_figures
 
+        out.mkdir(parents=True, exist_ok=True)
         for path in make_condition_figures(out):
             print(path)
         return 0
-    for path in make_paper_figures(out):
+    if args.robot is None:
+        if args.pose:
+            raise McdprError("--pose: give it with a robot file (mcdpr figures ROBOT --pose X Y)")
+        announce_compile("planar")
+        out.mkdir(parents=True, exist_ok=True)
+        paths = make_paper_figures(out, progress=progress)
+    else:
+        robot = load_robot_arg(args.robot)
+        if not robot.is_planar_point:
+            raise McdprError(
+                f"{args.robot}: the paper's figures are planar (a planar point-mass robot without friction); "
+                "for this robot use 'mcdpr aws ROBOT --pose ... -o aws.png' and 'mcdpr workspace ROBOT -o map.png'"
+            )
+        if not args.pose or len(args.pose) != 2:
+            raise McdprError(f"--pose: {args.robot} needs the end-effector position X Y")
+        from mcdpr.statics.planar import as_poses
+
+        as_poses(robot, args.pose)
+        announce_compile("planar")
+        out.mkdir(parents=True, exist_ok=True)
+        paths = make_robot_figures(robot, args.pose, out, progress=progress)
+    for path in paths:
         print(path)
     return 0
 
 
 def _read_path(path, columns=("x", "y")):
-    """Waypoints (N, len(columns)) and their times (or None) from a CSV with header ``columns``
-    (x,y for a planar point mass) and optional t."""
-    from mcdpr._files import read_points_csv
+    """Waypoints (N, len(columns)), their times (or None) and the table, from a CSV with header
+    ``columns`` (x,y for a planar point mass), optionally t. Other columns are kept, unchanged, for
+    the outputs."""
+    from mcdpr._files import read_point_table
     from mcdpr.errors import McdprError
 
-    poses, extra = read_points_csv(path, tuple(columns))
-    unknown = sorted(set(extra) - {"t"})
-    if unknown:
-        raise McdprError(
-            f"{path}: line 1: unknown column {unknown[0]!r}; expected {','.join(columns)} and optionally t"
-        )
-    times = extra.get("t")
+    table = read_point_table(path, tuple(columns))
+    times = table.numeric("t") if "t" in table.extra else None
     if times is not None and len(times) > 1 and (times[1:] <= times[:-1]).any():
-        k = int((times[1:] <= times[:-1]).argmax()) + 3
-        raise McdprError(f"{path}: line {k}, column t: times must be increasing")
-    return poses, times
+        k = int((times[1:] <= times[:-1]).argmax()) + 1
+        raise McdprError(f"{path}: line {table.lines[k]}, column t: times must be increasing")
+    return table.poses, times, table
 
 
 def _poses_in(robot, path, poses):
@@ -328,7 +440,7 @@ def cmd_trajectory(args) -> int:
     import numpy as np
 
     from mcdpr._files import check_output_path, dumps_json, write_figure, write_text
-    from mcdpr.analysis.trajectory import analyse_trajectory, trajectory_csv, trajectory_json
+    from mcdpr.analysis.trajectory import analyse_trajectory, trajectory_json
 
     robot = load_robot_arg(args.robot)
     for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.csv, (".csv",)), (args.json, (".json",))):
@@ -336,9 +448,16 @@ def cmd_trajectory(args) -> int:
             check_output_path(path, suffixes)
     from mcdpr.statics.platform import pose_columns
 
-    poses, times = _read_path(args.path, pose_columns(robot))
+    poses, times, table = _read_path(args.path, pose_columns(robot))
     _poses_in(robot, args.path, poses)
-    report = analyse_trajectory(robot, poses, times=times)
+    from mcdpr.cli.long_work import announce_compile, announce_estimate, engine_of, progress_reporter
+
+    announce_compile(engine_of(robot))
+    probe = min(len(poses), 4)
+    start = time.perf_counter()
+    analyse_trajectory(robot, poses[:probe])
+    announce_estimate("trajectory", len(poses), probe / max(time.perf_counter() - start, 1e-9))
+    report = analyse_trajectory(robot, poses, times=times, progress=progress_reporter("trajectory", unit="steps"))
     counts = report.evaluation.counts()
     print(f"{robot.name}: {len(report)} waypoints: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
 
@@ -391,7 +510,15 @@ def cmd_trajectory(args) -> int:
         else:
             print("  dynamically: every statically feasible waypoint stays feasible with its acceleration")
     if args.csv:
-        write_text(args.csv, trajectory_csv(robot, report))
+        from mcdpr._files import csv_line
+        from mcdpr.analysis.trajectory import trajectory_table
+
+        header, rows = trajectory_table(robot, report)
+        lines = [csv_line(_with_extra_columns(table, header, args.path))]
+        carried = [i for i, name in enumerate(table.extra_header) if name.lower() != "t"]
+        for k, row in enumerate(rows):
+            lines.append(csv_line(list(row) + [table.extra_cells(k)[i] for i in carried]))
+        write_text(args.csv, "\n".join(lines) + "\n")
         print(f"  table: {args.csv}")
     if args.json:
         write_text(args.json, dumps_json(trajectory_json(robot, report)))
@@ -406,11 +533,16 @@ def cmd_trajectory(args) -> int:
 
 
 def cmd_simulate(args) -> int:
-    from mcdpr._files import check_output_path, format_float, read_points_csv, write_figure, write_text
+    from mcdpr._files import check_output_path, csv_line, format_float, read_point_table, write_figure, write_text
+    from mcdpr.cli.long_work import progress_reporter
     from mcdpr.errors import McdprError
-    from mcdpr.sim.mujoco import simulate_poses, simulate_trajectory
+    from mcdpr.sim.mujoco import check_simulable, simulate_poses, simulate_trajectory
 
     robot = load_robot_arg(args.robot)
+    try:
+        check_simulable(robot)
+    except McdprError as error:
+        raise McdprError(f"{args.robot}: {error}") from None
     check_output_path(args.output, (".csv",))
     if args.plot:
         if not args.trajectory:
@@ -418,17 +550,34 @@ def cmd_simulate(args) -> int:
         check_output_path(args.plot, (".png", ".pdf", ".svg"))
     timing = {"tilt_threshold_deg": args.tilt_threshold, "ramp_time": args.ramp_time}
     if args.poses:
-        poses, _ = read_points_csv(args.poses, ("x", "y"))
+        table = read_point_table(args.poses, ("x", "y"))
+        poses = table.poses
         _poses_in(robot, args.poses, poses)
-        result = simulate_poses(robot, poses, hold_time=args.hold_time, **timing)
+        if len(poses) > 2:
+            from mcdpr.cli.long_work import announce_estimate
+
+            start = time.perf_counter()
+            simulate_poses(robot, poses[:1], hold_time=args.hold_time, **timing)
+            announce_estimate("simulate", len(poses), 1 / max(time.perf_counter() - start, 1e-9))
+        result = simulate_poses(
+            robot, poses, hold_time=args.hold_time, progress=progress_reporter("simulate", unit="poses"), **timing
+        )
         times = None
     else:
-        poses, times = _read_path(args.trajectory)
+        poses, times, table = _read_path(args.trajectory)
         _poses_in(robot, args.trajectory, poses)
-        result = simulate_trajectory(robot, poses, times=times, **timing)
+        result = simulate_trajectory(
+            robot, poses, times=times, progress=progress_reporter("simulate", unit="steps"), **timing
+        )
     header = ["x", "y"] + (["t"] if args.trajectory else [])
     header += ["status", "tipped", "max_tilt_deg", "margin", "tensions", "agrees"]
-    lines = [",".join(header)]
+    source = args.trajectory or args.poses
+    carried = [i for i, name in enumerate(table.extra_header) if not (args.trajectory and name.lower() == "t")]
+    names = [table.extra_header[i] for i in carried]
+    for name in names:
+        if name.lower() in header:
+            raise McdprError(f"{source}: line {table.lines[0] - 1}: column {name!r} is an output column; rename it")
+    lines = [csv_line(header + names)]
     labels = result.status_labels
     agree = {"feasible": 0, "tipping": 0}
     disagree = {"feasible": 0, "tipping": 0}
@@ -446,7 +595,7 @@ def cmd_simulate(args) -> int:
             row.append(format_float(result.waypoint_times[k]))
         row += [label, "true" if tipped else "false", format_float(result.max_tilt_deg[k])]
         row += [format_float(result.margin[k]), result.applied.source[k], agrees]
-        lines.append(",".join(row))
+        lines.append(csv_line(row + [table.extra_cells(k)[i] for i in carried]))
     write_text(args.output, "\n".join(lines) + "\n")
     print(
         f"{robot.name}: simulated {len(poses)} {'waypoints' if args.trajectory else 'poses'} in MuJoCo; "
@@ -563,24 +712,33 @@ def aws_nd(robot, args) -> int:
     return 0
 
 
-def workspace_nd(robot, args, progress) -> int:
+def workspace_nd(robot, args) -> int:
     import numpy as np
 
-    from mcdpr._files import check_output_path, dumps_json, write_atomically, write_figure, write_text
-    from mcdpr.analysis.workspace import compute_planar_map, compute_volume_map
+    from mcdpr._files import check_output_path, dumps_json, write_figure, write_text
+    from mcdpr.analysis.workspace import compute_planar_map, compute_volume_map, default_bounds, default_bounds_nd
     from mcdpr.errors import McdprError
 
-    for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.save, (".npz",)), (args.json, (".json",))):
+    for path, suffixes in (
+        (args.output, (".png", ".pdf", ".svg")),
+        (args.save, SAVE_SUFFIXES),
+        (args.json, (".json",)),
+        (args.csv, (".csv",)),
+    ):
         if path:
             check_output_path(path, suffixes)
     spatial = robot.dim == 3
-    resolution = tuple(args.resolution)
-    if spatial and len(resolution) == 2:
-        resolution = (*resolution, 30)
-    if len(resolution) != (3 if spatial else 2):
-        raise McdprError(f"--resolution: give {'NX NY [NZ]' if spatial else 'NX NY'}, got {len(resolution)} values")
-    if getattr(args, "z_range", None) and not spatial:
-        raise McdprError("--z-range: only for spatial robots")
+    if args.resolution is not None and len(args.resolution) not in ((2, 3) if spatial else (2,)):
+        raise McdprError(
+            f"--resolution: {args.robot} is a {'spatial' if spatial else 'planar'} robot: give "
+            f"{'NX NY [NZ]' if spatial else 'NX NY'}, got {len(args.resolution)} value(s)"
+        )
+    if args.z_range and not spatial:
+        raise McdprError(f"--z-range: {args.robot} is a planar robot; --z-range is for spatial robots")
+    given = (args.x_range, args.y_range) + ((args.z_range,) if spatial else ())
+    bounds = default_bounds_nd(robot) if spatial else list(default_bounds(robot))
+    ranges = [tuple(g) if g else b for g, b in zip(given, bounds, strict=True)]
+    resolution, progress, _ = _map_plan(robot, args, ranges)
     start = time.perf_counter()
     common = {
         "x_range": tuple(args.x_range) if args.x_range else None,
@@ -618,8 +776,7 @@ def workspace_nd(robot, args, progress) -> int:
         + (f"; routes: {routes})" if routes else ")")
     )
     _print_margins(wmap)
-    if args.save:
-        write_atomically(args.save, lambda tmp: np.savez_compressed(open(tmp, "wb"), **_map_arrays(wmap)))
+    _save_map_outputs(args, wmap)
     if args.json:
         data = {
             "robot": robot.name,
@@ -636,14 +793,14 @@ def workspace_nd(robot, args, progress) -> int:
     if args.output:
         from mcdpr.viz.figures import figure_7b, figure_margin_map, figure_volume_slices
 
-        if spatial:
+        def figure_map():
+            if spatial:
+                return figure_volume_slices(robot, wmap, show=args.show, palette=args.palette)
+            if args.show == "margin":
+                return figure_margin_map(robot, wmap)
+            return figure_7b(robot, wmap, palette=args.palette)
 
-            def figure_map(robot, wmap):
-                return figure_volume_slices(robot, wmap, show=args.show)
-        else:
-            figure_map = figure_margin_map if args.show == "margin" else figure_7b
-
-        write_figure(lambda: figure_map(robot, wmap), args.output)
+        write_figure(figure_map, args.output)
         print(f"  map: {args.output}")
     sys.stdout.flush()
     return 0
@@ -689,9 +846,10 @@ def register(sub) -> None:
         "--resolution",
         nargs="+",
         type=positive_int,
-        default=(500, 300),
+        default=None,
         metavar="N",
-        help="cells: NX NY (planar), NX NY [NZ] (spatial; NZ defaults to 30)",
+        help="cells: NX NY (planar), NX NY [NZ] (spatial); default: a grid that takes a few seconds at "
+        "this robot's measured rate (500 x 300 for the bundled planar robots)",
     )
     p.add_argument("--x-range", nargs=2, type=finite, metavar=("XMIN", "XMAX"))
     p.add_argument("--y-range", nargs=2, type=finite, metavar=("YMIN", "YMAX"))
@@ -710,12 +868,26 @@ def register(sub) -> None:
         default="class",
         help="what the picture (-o) shows: the classes, or the capacity margin as a heat map with a colour bar",
     )
-    p.add_argument("--save", help="raw map as .npz (x, y[, z], status, margin, cable_margin[, tipping_margin])")
+    p.add_argument(
+        "--save",
+        help="raw map: .npz (x, y[, z], status, margin, cable_margin[, tipping_margin]) or .vti (VTK image "
+        "for ParaView; needs mcdpr[vtk])",
+    )
+    p.add_argument(
+        "--csv", help="the map as CSV, one row per cell: x,y[,z],status,margin,cable_margin[,tipping_margin]"
+    )
     p.add_argument("--json", help="summary as JSON")
+    p.add_argument(
+        "--palette", choices=("default", "colorblind"), default="default", help="colours of the classes in the map"
+    )
     p.set_defaults(run=cmd_workspace)
 
-    p = sub.add_parser("figures", help="draw the paper's kinds of figures for the bundled robots")
-    p.add_argument("--out", required=True, help="folder for the figures")
+    p = sub.add_parser(
+        "figures", help="draw the paper's kinds of figures (Figs. 3-7b) for the bundled robots or for ROBOT at --pose"
+    )
+    p.add_argument("robot", nargs="?", help="robot file (default: the bundled robots, as in the paper)")
+    p.add_argument("--pose", nargs="+", type=finite, metavar="COORD", help="end-effector pose for ROBOT (x y)")
+    p.add_argument("--out", default=".", help="folder for the figures (default: the current folder)")
     p.add_argument(
         "--conditions",
         action="store_true",

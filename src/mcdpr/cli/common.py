@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
@@ -43,26 +42,22 @@ def positive_int(text: str) -> int:
     return value
 
 
-def load_robot_arg(path):
+def load_robot_arg(path, *, warn: bool = True):
+    """Load a robot file; its physical sanity warnings (`mcdpr.analysis.sanity`) go to stderr."""
     from mcdpr.model.file import load_robot
 
-    return load_robot(path)
+    robot = load_robot(path)
+    if warn:
+        from mcdpr.analysis.sanity import robot_warnings
+
+        for warning in robot_warnings(robot):
+            print(f"mcdpr: warning: {path}: {warning}", file=sys.stderr)
+    return robot
 
 
-def progress_bar(label: str):
-    """A progress callback drawing on stderr when it is a terminal, else None."""
-    if not sys.stderr.isatty():
-        return None
-    start = time.perf_counter()
+def progress_bar(label: str, unit: str = "poses"):
+    """A progress callback on stderr (`mcdpr.cli.long_work.Progress`): a bar on a terminal, else a
+    line every few seconds."""
+    from mcdpr.cli.long_work import progress_reporter
 
-    def show(done: int, total: int):
-        width = 30
-        filled = int(width * done / total)
-        rate = done / max(time.perf_counter() - start, 1e-9)
-        end = "\n" if done >= total else ""
-        sys.stderr.write(
-            f"\r{label} [{'#' * filled}{'.' * (width - filled)}] {done}/{total} ({rate:,.0f} poses/s){end}"
-        )
-        sys.stderr.flush()
-
-    return show
+    return progress_reporter(label, unit=unit)

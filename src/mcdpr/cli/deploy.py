@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from mcdpr.cli.common import load_robot_arg, positive_int
+from mcdpr.cli.common import load_robot_arg, positive_int, progress_bar
 
 
 def read_plan(robot, path):
@@ -59,7 +59,9 @@ def cmd_deploy(args) -> int:
             f"--resolution: give {'NX NY' if robot.dim == 2 else 'NX NY NZ'}, got {len(resolution)} values"
         )
     try:
-        dep = analyse_deployment(robot, times, poses, offsets, resolution=resolution)
+        dep = analyse_deployment(
+            robot, times, poses, offsets, resolution=resolution, progress=progress_bar("deploy", unit="configurations")
+        )
     except PoseError as error:
         raise PoseError(f"{args.plan}: {error}") from None
     names = offset_column_names(robot)

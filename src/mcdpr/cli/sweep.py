@@ -6,58 +6,26 @@ Thin layers over `mcdpr.analysis.sweep` and `mcdpr.viz.sweep`; heavy imports ins
 from __future__ import annotations
 
 import sys
-import time
 
 from mcdpr.cli.common import EXIT_INTERRUPTED, positive_int
+from mcdpr.cli.long_work import Progress
 
 
-def _duration(seconds: float) -> str:
-    seconds = int(round(seconds))
-    h, rest = divmod(seconds, 3600)
-    m, s = divmod(rest, 60)
-    return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
-
-
-class SweepProgress:
-    """Progress of a sweep on ``stream``: a bar with designs/s and the time left on a terminal,
-    else one line every ``interval`` seconds (and one at the end)."""
+class SweepProgress(Progress):
+    """Progress of a sweep on ``stream`` (`mcdpr.cli.long_work.Progress`, counting designs): a
+    bar with designs/s, poses/s and the time left on a terminal, else one line every
+    ``interval`` seconds and one at the end; a resumed run says how many designs were done."""
 
     def __init__(self, stream, *, poses_per_design: int, interval: float = 10.0, label: str = "sweep"):
-        self.stream = stream
-        self.tty = bool(getattr(stream, "isatty", lambda: False)())
-        self.poses = poses_per_design
-        self.interval = interval
-        self.label = label
-        self.start = self.base = None
-        self.last_line = None
-
-    def text(self, done: int, total: int, now: float) -> str:
-        new = done - self.base
-        elapsed = max(now - self.start, 1e-9)
-        rate = new / elapsed
-        left = f"{_duration((total - done) / rate)} left" if rate > 0 else "time left unknown"
-        poses = f", {rate * self.poses:,.0f} poses/s" if self.poses else ""
-        return f"{done:,}/{total:,} designs ({100 * done / total:.0f} %), {rate:,.1f} designs/s{poses}, {left}"
-
-    def __call__(self, done: int, total: int) -> None:
-        now = time.perf_counter()
-        if self.start is None:
-            self.start, self.base, self.last_line = now, done, now
-            if done:
-                self.stream.write(f"{self.label}: resuming: {done:,} of {total:,} designs already done\n")
-                self.stream.flush()
-            return
-        if self.tty:
-            width = 30
-            filled = int(width * done / total)
-            bar = "#" * filled + "." * (width - filled)
-            end = "\n" if done >= total else ""
-            self.stream.write(f"\r{self.label} [{bar}] {self.text(done, total, now)}\033[K{end}")
-            self.stream.flush()
-        elif done >= total or now - self.last_line >= self.interval:
-            self.last_line = now
-            self.stream.write(f"{self.label}: {self.text(done, total, now)}\n")
-            self.stream.flush()
+        super().__init__(
+            label,
+            stream=stream,
+            unit="designs",
+            interval=interval,
+            poses_per_item=poses_per_design,
+            resumable=True,
+            final_line=True,
+        )
 
 
 def cmd_sweep(args) -> int:

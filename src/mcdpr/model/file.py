@@ -7,9 +7,10 @@ Every error names the file and the field, as ``bases[0].cables[1].tension``.
 from __future__ import annotations
 
 import json
+from difflib import get_close_matches
 from importlib.resources import files
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Literal, get_args
 
 import numpy as np
 import yaml
@@ -431,11 +432,16 @@ def robot_json_schema() -> dict:
     return RobotSpec.model_json_schema()
 
 
+def _printable(text: str) -> str:
+    """``text`` with its unprintable characters escaped (a key may hold a line break: one line)."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def _field_path(loc) -> str:
     out = ""
     for part in loc:
         out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
-    return out
+    return _printable(out)
 
 
 def _load_mapping(
@@ -495,12 +501,53 @@ def robot_mapping_from_text(text: str, *, path: str = "<robot>") -> dict:
     return _parse_mapping(text, path=path, json_format=path.lower().endswith(".json"))
 
 
+def _spec_model(annotation):
+    """The `_Spec` model inside a field's annotation (``list[CableSpec] | None`` -> CableSpec), or None."""
+    stack = [annotation]
+    while stack:
+        a = stack.pop()
+        if isinstance(a, type) and issubclass(a, BaseModel):
+            return a
+        stack.extend(get_args(a))
+    return None
+
+
+def _valid_keys(loc) -> list[str]:
+    """The keys allowed beside the last part of ``loc`` (a location in the file)."""
+    model = RobotSpec
+    for part in loc[:-1]:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(part)
+        model = None if field is None else _spec_model(field.annotation)
+        if model is None:
+            return []
+    return list(model.model_fields)
+
+
+def _unknown_key_message(loc) -> str:
+    """``unknown field 'centre_of_mass'; did you mean 'center_of_mass'?`` (the closest valid key)."""
+    key = str(loc[-1])
+    valid = _valid_keys(loc)
+    close = get_close_matches(key, valid, n=1, cutoff=0.6) or get_close_matches(
+        key.lower().replace("-", "_").replace(" ", "_"), valid, n=1, cutoff=0.6
+    )
+    if close:
+        return f"unknown field {key!r}; did you mean {close[0]!r}?"
+    return f"unknown field {key!r}; expected one of {', '.join(valid)}" if valid else f"unknown field {key!r}"
+
+
 def robot_from_dict(data: dict, *, path: str = "<robot>") -> Robot:
-    """Validate a robot description given as a mapping and build the `Robot`."""
+    """Validate a robot description given as a mapping and build the `Robot`.
+
+    The first error is reported: an unknown key (with the closest valid one) before anything
+    else, since a misspelt key also makes the real one missing.
+    """
     try:
         spec = RobotSpec.model_validate(data)
     except ValidationError as error:
-        first = error.errors()[0]
+        errors = sorted(error.errors(), key=lambda e: e["type"] != "extra_forbidden")
+        first = errors[0]
         field = _field_path(first["loc"])
         ctx_error = first.get("ctx", {}).get("error")
         if isinstance(ctx_error, _FieldError):
@@ -509,14 +556,42 @@ def robot_from_dict(data: dict, *, path: str = "<robot>") -> Robot:
         else:
             message = first["msg"].removeprefix("Value error, ")
             if first["type"] == "extra_forbidden":
-                message = "unknown field (misspelt?)"
+                message = _unknown_key_message(first["loc"])
         more = error.error_count() - 1
         if more:
             message += f" (and {more} more error{'s' if more > 1 else ''})"
         raise RobotFileError(path, field, message) from None
     except RecursionError:
         raise RobotFileError(path, "", "nested too deeply") from None
+    _check_unique_names(spec, path)
     return _robot_from_spec(spec)
+
+
+def _base_name(spec: BaseSpec, j: int) -> str:
+    return spec.name or f"M{j + 1}"
+
+
+def _cable_name(spec: CableSpec, i: int, j: int) -> str:
+    return spec.name or f"C{i + 1}{j + 1}"
+
+
+def _check_unique_names(spec: RobotSpec, path: str) -> None:
+    """Base names are unique, and so are cable names (given or default): outputs are keyed by them."""
+    seen: dict[str, str] = {}
+    for j, b in enumerate(spec.bases):
+        name = _base_name(b, j)
+        if name in seen:
+            raise RobotFileError(path, f"bases[{j}].name", f"duplicate base name {name!r} (also {seen[name]})")
+        seen[name] = f"bases[{j}]"
+    seen = {}
+    for j, b in enumerate(spec.bases):
+        for i, c in enumerate(b.cables):
+            name = _cable_name(c, i, j)
+            where = f"bases[{j}].cables[{i}]"
+            if name in seen:
+                given = "" if c.name else " (the default name of this cable)"
+                raise RobotFileError(path, f"{where}.name", f"duplicate cable name {name!r}{given} (also {seen[name]})")
+            seen[name] = where
 
 
 def load_robot(path) -> Robot:
@@ -536,7 +611,7 @@ def _robot_from_spec(spec: RobotSpec) -> Robot:
     for j, b in enumerate(spec.bases):
         cables = tuple(
             Cable(
-                name=c.name or f"C{i + 1}{j + 1}",
+                name=_cable_name(c, i, j),
                 exit_point=np.array(c.exit_point),
                 t_min=float(c.tension[0]),
                 t_max=float(c.tension[1]),
@@ -547,7 +622,7 @@ def _robot_from_spec(spec: RobotSpec) -> Robot:
         )
         bases.append(
             Base(
-                name=b.name or f"M{j + 1}",
+                name=_base_name(b, j),
                 mass=float(b.mass),
                 center_of_mass=np.array(b.center_of_mass),
                 contacts=np.array(b.contacts),

@@ -71,6 +71,17 @@ def _require_mujoco():
     return mujoco
 
 
+def check_simulable(robot: Robot) -> None:
+    """Simulation is planar-only: a planar robot with a point-mass end-effector."""
+    if robot.dim != 2 or robot.end_effector_kind != "point":
+        kind = "spatial" if robot.dim == 3 else "planar"
+        what = {"point": "point-mass", "planar_body": "rigid-body", "rigid_body": "6-DoF rigid-body"}
+        raise McdprError(
+            f"simulation is planar-only (a planar robot with a point-mass end-effector); "
+            f"{robot.name} is a {kind} robot with a {what[robot.end_effector_kind]} end-effector"
+        )
+
+
 def _ground_height(robot: Robot) -> float:
     heights = np.array([b.contacts[0, 1] for b in robot.bases if not b.fixed])
     if len(heights) and np.ptp(heights) > 1e-9:
@@ -107,6 +118,7 @@ def build_mjcf(robot: Robot, pose=None, *, friction: float = FRICTION, timestep:
     >>> xml.count("<spatial"), xml.count("<motor"), xml.count('type="hinge"')
     (3, 3, 2)
     """
+    check_simulable(robot)
     ground = _ground_height(robot)
     p = robot.exit_points.mean(axis=0) if pose is None else np.asarray(pose, float)
     r = CONTACT_RADIUS
@@ -327,6 +339,7 @@ def simulate_poses(
     tilt_threshold_deg: float = TILT_THRESHOLD_DEG,
     lift_threshold: float = LIFT_THRESHOLD,
     friction: float = FRICTION,
+    progress=None,
 ) -> PoseSimulation:
     """Simulate each pose on its own, from rest: ramp the tensions up, hold, watch the bases.
 
@@ -344,6 +357,8 @@ def simulate_poses(
         ``lift_threshold`` m above the ground.
     friction : float
         Friction coefficient of the contacts.
+    progress : callable, optional
+        ``progress(done, total)`` after each pose.
 
     Returns
     -------
@@ -357,6 +372,7 @@ def simulate_poses(
     >>> sim.status_labels.tolist(), sim.tipped.tolist()
     (['feasible', 'tipping'], [False, True])
     """
+    check_simulable(robot)
     _check_times(ramp_time, hold_time, timestep)
     P, _ = as_poses(robot, poses)
     ev = evaluate(robot, P)
@@ -377,6 +393,8 @@ def simulate_poses(
                 tilt, lift = sim.state()
                 np.maximum(max_tilt[k], np.abs(tilt), out=max_tilt[k])
                 np.maximum(max_lift[k], lift, out=max_lift[k])
+        if progress is not None:
+            progress(k + 1, n)
     tilt_deg = np.degrees(max_tilt)
     base_tipped = (tilt_deg > tilt_threshold_deg) | (max_lift > lift_threshold)
     return PoseSimulation(
@@ -462,6 +480,7 @@ def simulate_trajectory(
     lift_threshold: float = LIFT_THRESHOLD,
     friction: float = FRICTION,
     dynamic: bool = False,
+    progress=None,
 ) -> TrajectorySimulation:
     """Move the end-effector along ``path`` in one run and record the bases' tilt against time.
 
@@ -474,8 +493,10 @@ def simulate_trajectory(
     increasing; default `DEFAULT_WAYPOINT_INTERVAL` apart, starting at 0); the tensions of
     `applied_tensions` at the waypoints are interpolated linearly in time. Before the first
     waypoint the tensions ramp up over ``ramp_time`` with the end-effector at the first
-    waypoint; the ramp is reported at negative times.
+    waypoint; the ramp is reported at negative times. ``progress(done, total)`` is called as the
+    simulation advances (in time steps).
     """
+    check_simulable(robot)
     _check_times(ramp_time, 0.0, timestep)
     P, _ = as_poses(robot, path)
     n = len(P)
@@ -506,7 +527,10 @@ def simulate_trajectory(
     time = np.empty(total)
     tilt = np.empty((total, nb))
     lift = np.empty((total, nb))
+    report_every = max(1, total // 200)
     for i in range(total):
+        if progress is not None and i % report_every == 0 and i:
+            progress(i, total)
         if i < ramp_steps:
             now = T[0] - ramp_time + (i + 1) * timestep
             ctrl = applied.tensions[0] * (i + 1) / ramp_steps
@@ -530,6 +554,8 @@ def simulate_trajectory(
         if here.any():
             tipped[k] = bool(over[here].any())
             max_tilt[k] = float(np.abs(tilt_deg[here]).max(initial=0.0))
+    if progress is not None:
+        progress(total, total)
     return TrajectorySimulation(
         poses=P,
         waypoint_times=T - T[0],

@@ -65,7 +65,7 @@ def plot_pose(robot: Robot, pose, *, ax):
     clearance = (
         "" if ev.clearance is None or not np.isfinite(ev.clearance[0]) else f", clearance {ev.clearance[0]:.3f} m"
     )
-    ax.set_title(f"p = ({p[0]:g}, {p[1]:g}): {label}{clearance}\n{why}", fontsize=8)
+    ax.set_title(plots.plain_text(f"p = ({p[0]:g}, {p[1]:g}): {label}{clearance}\n{why}"), fontsize=8)
     ax.set_xlim(*EXTENT[0])
     ax.set_ylim(-0.05, EXTENT[1][1])
     return ev
@@ -147,7 +147,9 @@ def figure_clearance(robot: Robot, *, resolution=None):
     ax.set_ylim(-0.05, EXTENT[1][1])
     bar = fig.colorbar(image, ax=ax, shrink=0.8)
     bar.set_label(f"clearance (m), clipped to ±{limit:g}")
-    ax.set_title(f"{robot.name}: clearance of the cables (black: 0, the edge of interference)", fontsize=9)
+    ax.set_title(
+        f"{plots.plain_text(robot.name)}: clearance of the cables (black: 0, the edge of interference)", fontsize=9
+    )
     fig.tight_layout()
     return fig
 
@@ -241,7 +243,8 @@ def figure_cables_and_platform(robot: Robot, pose):
     hull = ends[ConvexHull(ends).vertices]
     ax.add_patch(Polygon(hull, closed=True, facecolor="0.55", edgecolor="0.2", alpha=0.8, zorder=4))
     ax.set_title(
-        f"platform at ({pose[0]:g}, {pose[1]:g}), θ = {pose[2]:g} rad: {STATUS_LABELS[ev.status[0]]}\n{ev.reasons[0]}",
+        f"platform at ({pose[0]:g}, {pose[1]:g}), θ = {pose[2]:g} rad: {STATUS_LABELS[ev.status[0]]}\n"
+        + plots.plain_text(ev.reasons[0]),
         fontsize=8,
     )
     ax.set_xlim(*EXTENT[0])
@@ -325,7 +328,7 @@ def figure_dynamic_trajectory(robot: Robot, path, times, simulation=None):
             ax.axvline(times[first], color="goldenrod", lw=1.2)
     if simulation is not None:
         for b, name in enumerate(simulation.base_names):
-            axes[2].plot(simulation.time, np.abs(simulation.tilt_deg[:, b]), label=f"{name} |tilt|")
+            axes[2].plot(simulation.time, np.abs(simulation.tilt_deg[:, b]), label=f"{plots.plain_text(name)} |tilt|")
         if simulation.first_tipped is not None:
             axes[2].axvline(times[simulation.first_tipped], color="k", ls=":", lw=1.0, label="first lift-off")
         axes[2].set_ylabel("tilt (degrees)")
@@ -429,5 +432,5 @@ def _map(robot: Robot):
     from mcdpr.viz.figures import figure_7b
 
     fig = figure_7b(robot, resolution=RESOLUTION)
-    fig.axes[0].set_title(f"{robot.name}: every class, conditions first", fontsize=9)
+    fig.axes[0].set_title(f"{plots.plain_text(robot.name)}: every class, conditions first", fontsize=9)
     return fig

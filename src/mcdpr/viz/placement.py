@@ -6,7 +6,7 @@ import numpy as np
 
 from mcdpr.model.robot import Robot
 from mcdpr.status import Status
-from mcdpr.viz.plots import STATUS_COLOURS, STATUS_TEXT, plot_robot
+from mcdpr.viz.plots import STATUS_COLOURS, STATUS_TEXT, plain_text, plot_robot
 
 
 def _task_points(ax, robot: Robot, poses, status, *, label="task"):
@@ -55,7 +55,8 @@ def plot_placed_robot(robot: Robot, poses, status, *, ax, workspace=None):
             artists += ax.fill(closed[:, 0], closed[:, 1], color="0.85", ec="0.25", lw=1, zorder=2)
             exits = np.array([c.exit_point for c in base.cables])
             artists += ax.plot(exits[:, 0], exits[:, 1], "s", color="k", ms=3, zorder=3)
-            artists.append(ax.annotate(base.name, base.center_of_mass[:2], fontsize=8, ha="center", zorder=4))
+            name = plain_text(base.name)
+            artists.append(ax.annotate(name, base.center_of_mass[:2], fontsize=8, ha="center", zorder=4))
         ax.set_aspect("equal")
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
@@ -102,8 +103,8 @@ def plot_objective(search, *, axes):
         artists += ax.plot(
             *best, marker="*", ms=15, color="#ff7f0e", mec="k", ls="", label="optimum", clip_on=False, zorder=5
         )
-        ax.set_xlabel(f"{names[0]} (offset)")
-        ax.set_ylabel(f"{names[1]} (offset)")
+        ax.set_xlabel(f"{plain_text(names[0])} (offset)")
+        ax.set_ylabel(f"{plain_text(names[1])} (offset)")
         ax.set_title(
             "smallest margin over the task (grey: a pose has an empty A_2; hatched: footprints too close)", fontsize=8
         )
@@ -118,7 +119,7 @@ def plot_objective(search, *, axes):
         artists += ax.plot(search.axes[d][finite], values[finite], ".-", color="#1f77b4", ms=3)
         artists.append(ax.axhline(search.min_margin, color="0.5", lw=0.8, ls="--"))
         artists += ax.plot(best[d], search.objective, marker="*", ms=14, color="#ff7f0e", mec="k", ls="")
-        ax.set_xlabel(f"{names[d]} (offset)", fontsize=8)
+        ax.set_xlabel(f"{plain_text(names[d])} (offset)", fontsize=8)
         ax.tick_params(labelsize=7)
         if not finite.all():
             artists.append(ax.text(0.02, 0.95, "gaps: -inf or too close", transform=ax.transAxes, fontsize=7, va="top"))
@@ -150,7 +151,7 @@ def figure_placement(search, *, workspace=None):
     robot_ax.set_title(
         f"placed robot: smallest margin {search.objective:.3g} N ({verdict} >= {search.min_margin:g} N)", fontsize=9
     )
-    fig.suptitle(f"{search.robot.name}: placement for {len(search.task)} task poses", fontsize=10)
+    fig.suptitle(f"{plain_text(search.robot.name)}: placement for {len(search.task)} task poses", fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -175,7 +176,7 @@ def figure_deployment(deployment):
         label = None
     ax.set_ylabel(f"{'area' if deployment.robot.dim == 2 else 'volume'} ({deployment.size_unit})")
     ax.legend(fontsize=8, loc="best")
-    ax.set_title(f"{deployment.robot.name}: workspace classes during the deployment", fontsize=10)
+    ax.set_title(f"{plain_text(deployment.robot.name)}: workspace classes during the deployment", fontsize=10)
     finite = np.isfinite(deployment.margin)
     axm.plot(t[finite], deployment.margin[finite], ".-", color="k", ms=4, label="margin of A_2 at the pose")
     axm.axhline(0.0, color="0.5", lw=0.8)
@@ -239,7 +240,7 @@ def write_deployment_animation(deployment, path, *, fps: int = 4):
             plot_placed_robot(placed, pose[None, :], deployment.status[k : k + 1], ax=ax)
         ax.set_xlim(extent[0], extent[1])
         ax.set_ylim(extent[2], extent[3])
-        tips = ", ".join(deployment.tipping_bases[k]) or "none"
+        tips = plain_text(", ".join(deployment.tipping_bases[k]) or "none")
         ax.set_title(
             f"t = {deployment.times[k]:g} s: pose {Status(int(deployment.status[k])).label}, "
             f"margin {deployment.margin[k]:.3g} N, tipping: {tips}",
@@ -317,7 +318,7 @@ def figure_replan(plan):
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)" + (" (bars below 0: contact spans per segment)" if plan.robot.dim == 2 else ""))
     ax.set_title(
-        f"{plan.robot.name}: {len(plan.segments)} segment(s), {plan.relocations} relocation(s), "
+        f"{plain_text(plan.robot.name)}: {len(plan.segments)} segment(s), {plan.relocations} relocation(s), "
         f"margin >= {plan.min_margin:g} N",
         fontsize=10,
     )

@@ -10,19 +10,22 @@ from __future__ import annotations
 
 import numpy as np
 
+from mcdpr.viz.plots import plain_text
+
 _UNITS = {"area": "m²", "volume": "m³", "fraction": "fraction of the map"}
 
 
 def metric_label(name: str) -> str:
-    """``feasible_area`` -> ``"feasible area (m²)"``; ``task_min_margin`` -> ``"... (N)"``."""
+    """``feasible_area`` -> ``"feasible area (m²)"``; ``task_min_margin`` -> ``"... (N)"``; other
+    names as written (`mcdpr.viz.plots.plain_text`: a ``$`` in a column name is no mathtext)."""
     if name == "task_min_margin":
         return "smallest margin of A_2 over the task (N)"
     if name == "task_feasible_fraction":
         return "feasible fraction of the task"
     head, _, kind = name.rpartition("_")
     if kind in _UNITS:
-        return f"{head} {kind} ({_UNITS[kind]})"
-    return name
+        return plain_text(f"{head} {kind} ({_UNITS[kind]})")
+    return plain_text(name)
 
 
 def _finite_limits(values: np.ndarray) -> tuple[float, float]:
@@ -87,8 +90,8 @@ def plot_metric_map(table, metric: str, x: str, y: str, *, reduce: str = "max", 
         if bad.any():
             ax.scatter(xv[bad], yv[bad], c="0.6", marker="x", s=14, label="impossible design")
             ax.legend(loc="best", fontsize=8)
-    ax.set_xlabel(x)
-    ax.set_ylabel(y)
+    ax.set_xlabel(plain_text(x))
+    ax.set_ylabel(plain_text(y))
     return artist, note
 
 
@@ -119,7 +122,7 @@ def plot_scatter_matrix(table, metric: str, fields: list[str], *, fig=None):
             xv = np.asarray(table[fx], float)
             if i == j:
                 ax.scatter(xv[ok], mv[ok], c=mv[ok], cmap=cmap, norm=norm, s=size, edgecolors="none")
-                ax.set_ylabel(f"{fy}\n({metric})" if j == 0 else metric, fontsize=8)
+                ax.set_ylabel(plain_text(f"{fy}\n({metric})" if j == 0 else metric), fontsize=8)
                 ax.set_facecolor("0.95")
             else:
                 yv = np.asarray(table[fy], float)
@@ -128,8 +131,8 @@ def plot_scatter_matrix(table, metric: str, fields: list[str], *, fig=None):
                 artist = ax.scatter(xo, yo, c=mo, cmap=cmap, norm=norm, s=size, edgecolors="none")
                 if (~ok).any():
                     ax.scatter(xv[~ok], yv[~ok], c="0.6", marker="x", s=size)
-                ax.set_ylabel(fy if j == 0 else "", fontsize=8)
-            ax.set_xlabel(fx if i == k - 1 else "", fontsize=8)
+                ax.set_ylabel(plain_text(fy) if j == 0 else "", fontsize=8)
+            ax.set_xlabel(plain_text(fx) if i == k - 1 else "", fontsize=8)
             ax.tick_params(labelsize=7)
     if artist is None:  # one field: the diagonal only
         artist = axes[0, 0].collections[0]
@@ -168,7 +171,7 @@ def plot_parallel_coordinates(table, metric: str, fields: list[str], *, ax=None)
         ax.text(k, 1.04, f"{hi:.4g}", ha="center", va="bottom", fontsize=8)
     ax.set_xlim(-0.3, len(columns) - 0.7)
     ax.set_ylim(-0.12, 1.12)
-    ax.set_xticks(xs, columns, rotation=15, ha="right", fontsize=8)
+    ax.set_xticks(xs, [plain_text(c) for c in columns], rotation=15, ha="right", fontsize=8)
     ax.set_yticks([])
     for side in ("left", "right", "top"):
         ax.spines[side].set_visible(False)
@@ -220,13 +223,13 @@ def plot_sweep_figure(table, view: str, **options):
     if view == "pareto":
         a, b = options["metrics"]
         plot_pareto(table, a, b, options["front"], sense=options.get("sense", (True, True)), ax=ax)
-        ax.set_title(f"Pareto front of {a} and {b}: {tail}", fontsize=10)
+        ax.set_title(plain_text(f"Pareto front of {a} and {b}: {tail}"), fontsize=10)
     else:
         artist, note = plot_metric_map(
             table, options["metric"], options["x"], options["y"], reduce=options.get("reduce", "max"), ax=ax
         )
         fig.colorbar(artist, ax=ax, label=metric_label(options["metric"]))
-        title = f"{options['metric']}: {tail}"
+        title = plain_text(f"{options['metric']}: {tail}")
         if impossible:
             title += " (grey)"
         ax.set_title(title + (f"\n{note}" if note else ""), fontsize=10)

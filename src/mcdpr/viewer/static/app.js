@@ -642,7 +642,7 @@ function poseResult(h) {
   rows.push("</table>");
   const names = h.robot.bases.map((b) => b.name);
   rows.push(`<div id="tipping">${p.tipping_bases.length ? "base that tips: <b class=neg>" +
-    p.tipping_bases.map((j) => names[j]).join(", ") + "</b>" : "no base tips"}${p.reason ? " — " + escapeHtml(p.reason) : ""}</div>`);
+    p.tipping_bases.map((j) => escapeHtml(names[j])).join(", ") + "</b>" : "no base tips"}${p.reason ? " — " + escapeHtml(p.reason) : ""}</div>`);
   el.innerHTML = rows.join("");
   rows.length = 0;
   if (p.tensions) {
