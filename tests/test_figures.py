@@ -160,3 +160,19 @@ def test_spatial_default_frame_holds_every_base():
     for base in robot.bases:
         assert (base.contacts[:, 0] >= x0).all() and (base.contacts[:, 0] <= x1).all()
         assert (base.contacts[:, 1] >= y0).all() and (base.contacts[:, 1] <= y1).all()
+
+
+def test_colorblind_margin_heat_map_is_red_blue(four_cables):
+    """--palette colorblind also changes the margin heat map: red-green is the pair the common
+    colour-vision deficiencies confuse."""
+    import matplotlib.pyplot as plt
+
+    from mcdpr.analysis.workspace import compute_workspace
+
+    wmap = compute_workspace(four_cables, resolution=(40, 25))
+    for palette, name in (("default", "RdYlGn"), ("colorblind", "RdBu")):
+        fig = figures.figure_margin_map(four_cables, wmap, palette=palette)
+        try:
+            assert fig.axes[0].images[0].get_cmap().name == name
+        finally:
+            plt.close(fig)

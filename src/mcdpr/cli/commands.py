@@ -342,7 +342,7 @@ def cmd_workspace(args) -> int:
         from mcdpr.viz.figures import figure_7b, figure_margin_map
 
         if args.show == "margin":
-            write_figure(lambda: figure_margin_map(robot, wmap), args.output)
+            write_figure(lambda: figure_margin_map(robot, wmap, palette=args.palette), args.output)
         else:
             write_figure(lambda: figure_7b(robot, wmap, palette=args.palette), args.output)
         print(f"  map: {args.output}")
@@ -797,7 +797,7 @@ def workspace_nd(robot, args) -> int:
             if spatial:
                 return figure_volume_slices(robot, wmap, show=args.show, palette=args.palette)
             if args.show == "margin":
-                return figure_margin_map(robot, wmap)
+                return figure_margin_map(robot, wmap, palette=args.palette)
             return figure_7b(robot, wmap, palette=args.palette)
 
         write_figure(figure_map, args.output)
@@ -878,7 +878,10 @@ def register(sub) -> None:
     )
     p.add_argument("--json", help="summary as JSON")
     p.add_argument(
-        "--palette", choices=("default", "colorblind"), default="default", help="colours of the classes in the map"
+        "--palette",
+        choices=("default", "colorblind"),
+        default="default",
+        help="colours of the map: the classes, and the margin heat map (colorblind: red-blue)",
     )
     p.set_defaults(run=cmd_workspace)
 

@@ -244,10 +244,12 @@ def figure_6(robot: Robot, pose):
     return fig
 
 
-def figure_margin_map(robot: Robot, wmap, *, field: str = "margin"):
+def figure_margin_map(robot: Robot, wmap, *, field: str = "margin", palette: str = "default"):
     """A planar map's capacity margin as a heat map with a colour bar (`plots.plot_margin_map`)."""
     fig, axes = _new(1, width=7.6, height=4.6)
-    plots.plot_margin_map(wmap, ax=axes[0], robot=robot if robot.is_planar_point else None, field=field)
+    plots.plot_margin_map(
+        wmap, ax=axes[0], robot=robot if robot.is_planar_point else None, field=field, palette=palette
+    )
     if not robot.is_planar_point:
         plot_footprints(robot, ax=axes[0])
     axes[0].set_title(f"{plain_text(robot.name)}: capacity margin (black line: margin 0)", fontsize=9)
@@ -464,7 +466,7 @@ def figure_volume_slices(robot: Robot, vmap, heights=None, *, show: str = "class
     if show not in ("class", "margin"):
         raise ValueError(f"unknown show {show!r}; expected 'class' or 'margin'")
     if show == "margin":
-        return _margin_slices(robot, vmap, heights)
+        return _margin_slices(robot, vmap, heights, palette)
     if heights is None:
         heights = np.quantile(vmap.z, [0.15, 0.4, 0.65, 0.9])
     e = vmap.extent
@@ -508,7 +510,7 @@ def figure_volume_slices(robot: Robot, vmap, heights=None, *, show: str = "class
     return fig
 
 
-def _margin_slices(robot: Robot, vmap, heights):
+def _margin_slices(robot: Robot, vmap, heights, palette="default"):
     import matplotlib.pyplot as plt
     from matplotlib.colors import TwoSlopeNorm
     from matplotlib.patches import Patch
@@ -526,7 +528,7 @@ def _margin_slices(robot: Robot, vmap, heights):
     high = float(values[finite].max()) if finite.any() else 1.0
     span = max(abs(low), abs(high), 1e-12)
     norm = TwoSlopeNorm(vcenter=0.0, vmin=min(low, -1e-3 * span), vmax=max(high, 1e-3 * span))
-    cmap = plt.get_cmap("RdYlGn").with_extremes(bad=plots.EMPTY_SET_COLOUR)
+    cmap = plots.margin_colormap(palette)
     image = None
     for ax, z in zip(axes[0], heights, strict=True):
         sl = vmap.slice_at(z)

@@ -514,14 +514,30 @@ MARGIN_TEXT = {
 EMPTY_SET_COLOUR = "#9a9a9a"
 
 
-def plot_margin_map(wmap, *, ax=None, robot: Robot | None = None, field: str = "margin", colorbar=True):
+MARGIN_COLORMAPS = {"default": "RdYlGn", "colorblind": "RdBu"}
+"""Diverging colour maps of the margin heat maps by palette: red-yellow-green, or red-blue (told
+apart under the common colour-vision deficiencies, unlike red against green)."""
+
+
+def margin_colormap(palette: str = "default"):
+    """The colour map of a margin heat map for ``palette`` (`MARGIN_COLORMAPS`), grey for an empty set."""
+    import matplotlib.pyplot as plt
+
+    if palette not in MARGIN_COLORMAPS:
+        raise ValueError(f"unknown palette {palette!r}; expected one of {', '.join(MARGIN_COLORMAPS)}")
+    return plt.get_cmap(MARGIN_COLORMAPS[palette]).with_extremes(bad=EMPTY_SET_COLOUR)
+
+
+def plot_margin_map(
+    wmap, *, ax=None, robot: Robot | None = None, field: str = "margin", colorbar=True, palette: str = "default"
+):
     """A map's capacity margin as a heat map with a colour bar (N), its zero level as a black line.
 
     ``field`` is ``"margin"`` (on ``A_2``), ``"cable_margin"`` (on ``A_1``) or
-    ``"tipping_margin"``. Red is negative (R not inside the set), green positive; grey cells have
-    an empty set (margin ``-inf``: a base tips whatever the tensions).
+    ``"tipping_margin"``. Red is negative (R not inside the set), green (blue with
+    ``palette="colorblind"``) positive; grey cells have an empty set (margin ``-inf``: a base tips
+    whatever the tensions).
     """
-    import matplotlib.pyplot as plt
     from matplotlib.colors import TwoSlopeNorm
     from matplotlib.patches import Patch
 
@@ -536,7 +552,7 @@ def plot_margin_map(wmap, *, ax=None, robot: Robot | None = None, field: str = "
     high = float(values[finite].max()) if finite.any() else 1.0
     span = max(abs(low), abs(high), 1e-12)
     norm = TwoSlopeNorm(vcenter=0.0, vmin=min(low, -1e-3 * span), vmax=max(high, 1e-3 * span))
-    cmap = plt.get_cmap("RdYlGn").with_extremes(bad=EMPTY_SET_COLOUR)
+    cmap = margin_colormap(palette)
     image = ax.imshow(
         np.ma.masked_invalid(values),
         origin="lower",
