@@ -410,7 +410,10 @@ def figure_spatial_scene(robot: Robot):
     vmap = compute_volume_map(robot, resolution=SPATIAL_RESOLUTION, z_range=(0.0, 1.8))
     heights = [0.15, 0.4, 0.8, 1.2]
     fig = figure_volume_slices(robot, vmap, heights)
-    fig.suptitle(f"{robot.name}: workspace slices at zero orientation, every class, conditions first", fontsize=10)
+    fig.suptitle(
+        f"{plots.plain_text(robot.name)}: workspace slices at zero orientation, every class, conditions first",
+        fontsize=10,
+    )
     return fig
 
 
@@ -424,7 +427,9 @@ def _turn(robot: Robot):
 
     poses, extra = read_points_csv(example_path("trajectory_turn.csv"), pose_columns(robot))
     fig = figure_margins_along_path(robot, analyse_trajectory(robot, poses, times=extra["t"]))
-    fig.axes[0].set_title(f"{robot.name}: a platform pitching ever faster (trajectory_turn.csv)", fontsize=9)
+    fig.axes[0].set_title(
+        f"{plots.plain_text(robot.name)}: a platform pitching ever faster (trajectory_turn.csv)", fontsize=9
+    )
     return fig
 
 
