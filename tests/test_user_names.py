@@ -87,7 +87,7 @@ def test_every_drawing_command_accepts_any_name(tmp_path, capsys):
         ("aws", planar, "--pose", 1, 0.5, "-o"),
         ("aws", spatial, "--pose", 1, 1, 0.8, "-o"),
         ("workspace", planar, "--resolution", 40, 30, "-o"),
-        ("workspace", spatial, "--resolution", 12, 10, 6, "-o"),
+        ("workspace", spatial, "--resolution", 6, 5, 4, "-o"),
         ("trajectory", planar, path, "-o"),
     ):
         out = tmp_path / f"{len(outputs)}.png"
@@ -138,7 +138,7 @@ def test_later_figures_draw_names_as_written(tmp_path, capsys, monkeypatch):
     path3.write_text("x,y,z\n1.0,1.0,0.6\n1.2,1.0,0.7\n1.4,1.1,0.8\n")
     for argv, names in (
         (("workspace", planar, "--resolution", 30, 20, "--show", "margin", "-o"), [robot.name]),
-        (("workspace", spatial, "--resolution", 10, 8, 5, "--show", "margin", "-o"), [NAMES[-1] + " robot"]),
+        (("workspace", spatial, "--resolution", 5, 4, 4, "--show", "margin", "-o"), [NAMES[-1] + " robot"]),
         (("trajectory", spatial, path3, "-o"), [NAMES[-1] + " robot"]),
         (
             ("place", movable, "--task", mcdpr.example_path("place_task.csv"), "-o", tmp_path / "p.yaml", "--plot"),
