@@ -100,6 +100,11 @@ def _tipping_bases(robot: Robot, offsets: np.ndarray, poses: np.ndarray, status:
     return tuple(out)
 
 
+def default_resolution(robot: Robot) -> tuple[int, ...]:
+    """The workspace grid of `analyse_deployment` per configuration: (240, 140) planar, (36, 30, 24) spatial."""
+    return (36, 30, 24) if robot.dim == 3 else (240, 140)
+
+
 def analyse_deployment(
     robot: Robot, times, poses, offsets, *, resolution=None, bounds=None, progress=None
 ) -> Deployment:
@@ -127,7 +132,7 @@ def analyse_deployment(
     status = classify_nd(margin, cable_margin, tipping_margin)
     tipping = _tipping_bases(robot, offs, P, status)
     spatial = robot.dim == 3
-    res = tuple(resolution) if resolution is not None else ((36, 30, 24) if spatial else (240, 140))
+    res = tuple(resolution) if resolution is not None else default_resolution(robot)
     box = bounds or deployment_bounds(robot, offs, P)
     grid = tuple(_centres(lo, hi, n) for (lo, hi), n in zip(box, res, strict=True))
     cell = float(np.prod([(hi - lo) / n for (lo, hi), n in zip(box, res, strict=True)]))

@@ -378,13 +378,14 @@ def _moving(robot: Robot):
 class _Space:
     """The searched coordinates of a robot: their grid, and placements from points of the space."""
 
-    def __init__(self, robot: Robot, resolution: int | None, n_poses: int):
+    def __init__(self, robot: Robot, resolution: int | None, n_poses: int, budget: int | None = None):
         self.robot = robot
         self.moving = tuple(_moving(robot))
         ranges = _ranges(robot)
         self.zero = np.zeros(ranges.shape[:2])
         D = len(self.moving)
-        budget = PLANAR_BUDGET if robot.is_planar_point else GENERAL_BUDGET
+        if budget is None:
+            budget = PLANAR_BUDGET if robot.is_planar_point else GENERAL_BUDGET
         n = resolution or int(np.clip(np.floor((budget / max(n_poses, 1)) ** (1.0 / D)), 3, 201))
         self.axes = tuple(np.linspace(ranges[j, k, 0], ranges[j, k, 1], n) for j, k in self.moving)
         self.shape = tuple(len(a) for a in self.axes)
@@ -405,6 +406,26 @@ class _Space:
         for d, (j, k) in enumerate(self.moving):
             out[:, j, k] = x[:, d]
         return out
+
+
+def grid_work(robot: Robot, task, resolution: int | None = None, *, budget: int | None = None, where: str = "task"):
+    """``(evaluations, run)`` of the grid stage of a placement search (`find_placement`; ``budget``
+    as `plan_reconfigurations` sets it): the pose evaluations of every grid node for every task
+    pose, and ``run(n)`` that evaluates ``n`` of them when ``n`` is a multiple of the task's length
+    (the first ``n / N`` grid nodes, each for the whole task), to measure their rate. The compass
+    refinement after the grid is not counted."""
+    task, _ = as_pose_array(robot, task)
+    if not _moving(robot) or not len(task):
+        return 0, lambda n: None  # nothing to search: `find_placement` says why
+    check_task(robot, task, where=where)
+    space = _Space(robot, resolution, len(task), budget)
+    N = len(task)
+
+    def run(n: int) -> None:
+        m = min(space.size, max(1, -(-n // N)))
+        _margins_at(robot, space, space.nodes(np.arange(m)), task, 0.0)
+
+    return space.size * N, run
 
 
 def _margins_at(robot: Robot, space: _Space, x: np.ndarray, task: np.ndarray, min_separation: float):

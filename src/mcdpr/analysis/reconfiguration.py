@@ -154,11 +154,7 @@ def plan_reconfigurations(
     check_task(robot, path, where="path")
     check_separation(robot, min_separation)
     N = len(path)
-    per_axis = None
-    if resolution is None:
-        D = len(_moving(robot))
-        per_axis = int(np.clip(np.floor((REPLAN_BUDGET / N) ** (1.0 / D)), 3, 201))
-    space = _Space(robot, resolution or per_axis, N)
+    space = _Space(robot, resolution, N, REPLAN_BUDGET)
     margin = np.empty((space.size, N))
     allowed = np.empty(space.size, dtype=bool)
     chunk = max(1, 500_000 // N)

@@ -34,6 +34,27 @@ def read_plan(robot, path):
     return times, values[:, 1:], offsets
 
 
+def _announce(robot, times, poses, offsets, resolution) -> None:
+    """Before a deployment: its configurations (one map each) at the rate measured on the first
+    ones (after an untimed one), printed when they take more than 10 s."""
+    from mcdpr.analysis.deployment import analyse_deployment, default_resolution, deployment_bounds
+    from mcdpr.cli.long_work import announce_compile, announce_estimate, engine_of, measure_rate
+
+    K = len(times)
+    if K < 2:
+        return
+    res = tuple(resolution) if resolution is not None else default_resolution(robot)
+    box = deployment_bounds(robot, offsets, poses)
+    announce_compile(engine_of(robot))
+
+    def run(n):
+        analyse_deployment(robot, times[:n], poses[:n], offsets[:n], resolution=res, bounds=box)
+
+    rate = measure_rate(run, start=1, warm=1, limit=K)
+    cells = "x".join(map(str, res))
+    announce_estimate("deploy", K, rate, unit="configurations", hint=f"a {cells} map each; --resolution sets the grid")
+
+
 def cmd_deploy(args) -> int:
     from mcdpr._files import check_output_path, format_float, write_figure, write_text
     from mcdpr.analysis.deployment import analyse_deployment
@@ -59,6 +80,7 @@ def cmd_deploy(args) -> int:
             f"--resolution: give {'NX NY' if robot.dim == 2 else 'NX NY NZ'}, got {len(resolution)} values"
         )
     try:
+        _announce(robot, times, poses, offsets, resolution)
         dep = analyse_deployment(
             robot, times, poses, offsets, resolution=resolution, progress=progress_bar("deploy", unit="configurations")
         )

@@ -8,7 +8,9 @@
   install, instead of folding the compile into a misleading rate.
 - `measure_map_rate` times the map's own kernel on small grids (after a warm-up call, so the
   compile is not counted) and `default_resolution` chooses a grid that takes a few seconds at
-  that rate; `announce_estimate` prints the expected time of any run longer than 10 s.
+  that rate; `announce_estimate` prints the expected time of any run longer than 10 s (count of
+  evaluations at the rate of `measure_rate`: maps, evaluate, trajectory, simulate,
+  place, deploy, replan, sweep).
 """
 
 from __future__ import annotations
@@ -122,13 +124,16 @@ def engine_of(robot) -> str:
     return "planar" if robot.is_planar_point else "general"
 
 
-def announce_estimate(label: str, count: int, rate: float, *, hint: str = "", stream=None) -> float:
-    """Print the expected time of ``count`` items at ``rate`` per second when it exceeds 10 s."""
+def announce_estimate(
+    label: str, count: int, rate: float, *, hint: str = "", unit: str = "poses", stream=None
+) -> float:
+    """Print the expected time of ``count`` items (``unit``) at ``rate`` per second when it exceeds 10 s."""
     seconds = count / max(rate, 1e-9)
     if seconds > ESTIMATE_THRESHOLD_S:
         stream = sys.stderr if stream is None else stream
+        shown = f"{rate:,.0f}" if rate >= 100 else f"{rate:,.3g}"
         stream.write(
-            f"{label}: about {_duration(seconds)} for {count:,} poses at {rate:,.0f} poses/s (measured)"
+            f"{label}: about {_duration(seconds)} for {count:,} {unit} at {shown} {unit}/s (measured)"
             + (f"; {hint}" if hint else "")
             + "\n"
         )
@@ -144,12 +149,15 @@ def _duration(seconds: float) -> str:
     return f"{seconds / 3600:.1f} h"
 
 
-def measure_rate(run: Callable[[int], None], *, min_seconds: float = 0.2, start: int = 16, limit: int = 1 << 16):
-    """Poses per second of ``run(n)`` (which evaluates ``n`` poses), after one warm-up call.
+def measure_rate(
+    run: Callable[[int], None], *, min_seconds: float = 0.2, start: int = 16, limit: int = 1 << 16, warm: int = 4
+):
+    """Poses per second of ``run(n)`` (which evaluates ``n`` poses), after one warm-up call ``run(warm)``.
 
     ``n`` doubles from ``start`` until one call lasts ``min_seconds`` (or ``n`` reaches ``limit``).
+    Items costlier than poses (a sweep's designs, a deployment's configurations) count the same way.
     """
-    run(4)  # compiles or loads the kernel: not part of the rate
+    run(warm)  # compiles or loads the kernel, fills caches: not part of the rate
     n = start
     while True:
         t0 = time.perf_counter()

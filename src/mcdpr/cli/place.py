@@ -18,6 +18,19 @@ def read_task(robot, path):
     return poses
 
 
+def announce_search(label: str, robot, task, resolution, *, budget=None, where: str = "task") -> None:
+    """Before a placement search (`place`, `replan`): the grid's pose evaluations at the rate
+    measured on its first nodes, printed when they take more than 10 s."""
+    from mcdpr.analysis.placement import grid_work
+    from mcdpr.cli.long_work import announce_compile, announce_estimate, engine_of, measure_rate
+
+    count, run = grid_work(robot, task, resolution, budget=budget, where=where)
+    if count:
+        announce_compile(engine_of(robot))
+        rate = measure_rate(run, start=len(task), limit=count)
+        announce_estimate(label, count, rate, hint="--resolution sets the grid")
+
+
 def placement_json(search) -> dict:
     """REPORT.json of `mcdpr place`."""
     from mcdpr._files import finite_or_text
@@ -82,13 +95,14 @@ def cmd_place(args) -> int:
         raise McdprError(f"--min-separation: must be >= 0 m, got {args.min_separation:g}")
     task = read_task(robot, args.task)
     try:
+        announce_search("place", robot, task, args.resolution)
         search = find_placement(
             robot,
             task,
             min_separation=args.min_separation,
             min_margin=args.min_margin,
             resolution=args.resolution,
-            progress=progress_bar("place"),
+            progress=progress_bar("place", unit="placements"),
         )
     except PoseError as error:
         raise PoseError(f"{args.task}: {error}".replace(": task:", ":")) from None

@@ -52,8 +52,8 @@ def plan_json(plan) -> dict:
 
 def cmd_replan(args) -> int:
     from mcdpr._files import check_output_path, dumps_json, write_figure, write_text
-    from mcdpr.analysis.reconfiguration import plan_reconfigurations
-    from mcdpr.cli.place import read_task
+    from mcdpr.analysis.reconfiguration import REPLAN_BUDGET, plan_reconfigurations
+    from mcdpr.cli.place import announce_search, read_task
     from mcdpr.errors import McdprError, PoseError
 
     robot = load_robot_arg(args.robot)
@@ -64,13 +64,14 @@ def cmd_replan(args) -> int:
         raise McdprError(f"--min-separation: must be >= 0 m, got {args.min_separation:g}")
     path = read_task(robot, args.path)
     try:
+        announce_search("replan", robot, path, args.resolution, budget=REPLAN_BUDGET, where="path")
         plan = plan_reconfigurations(
             robot,
             path,
             min_margin=args.min_margin,
             min_separation=args.min_separation,
             resolution=args.resolution,
-            progress=progress_bar("replan"),
+            progress=progress_bar("replan", unit="placements"),
         )
     except PoseError as error:
         raise PoseError(f"{args.path}: {error}".replace(": path:", ":")) from None

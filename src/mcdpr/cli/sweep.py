@@ -16,7 +16,17 @@ class SweepProgress(Progress):
     bar with designs/s, poses/s and the time left on a terminal, else one line every
     ``interval`` seconds and one at the end; a resumed run says how many designs were done."""
 
-    def __init__(self, stream, *, poses_per_design: int, interval: float = 10.0, label: str = "sweep"):
+    def __init__(
+        self,
+        stream,
+        *,
+        poses_per_design: int,
+        interval: float = 10.0,
+        label: str = "sweep",
+        rate: float | None = None,
+        hint: str = "",
+    ):
+        self.rate, self.hint = rate, hint
         super().__init__(
             label,
             stream=stream,
@@ -26,6 +36,26 @@ class SweepProgress(Progress):
             resumable=True,
             final_line=True,
         )
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.start is None and self.rate:  # the first call, before the run: its estimate
+            from mcdpr.cli.long_work import announce_estimate
+
+            hint = f"{self.poses:,} poses per design" + (f"; {self.hint}" if self.hint else "")
+            announce_estimate(self.label, total - done, self.rate, unit="designs", hint=hint, stream=self.stream)
+        super().__call__(done, total)
+
+
+def design_rate(sweep) -> float | None:
+    """Designs per second of this sweep, timed on its first designs after an untimed one (the
+    compile, the first call's set-up); None for a sweep of one design."""
+    from mcdpr.analysis.sweep import evaluate_designs
+    from mcdpr.cli.long_work import announce_compile, engine_of, measure_rate
+
+    if sweep.size < 2:
+        return None
+    announce_compile(engine_of(sweep.robot))
+    return measure_rate(lambda n: evaluate_designs(sweep, 0, n), start=1, warm=1, limit=sweep.size)
 
 
 def cmd_sweep(args) -> int:
@@ -38,7 +68,15 @@ def cmd_sweep(args) -> int:
     )
 
     sweep = load_sweep(args.sweep)
-    progress = SweepProgress(sys.stderr, poses_per_design=sweep.poses_per_design, interval=args.progress_interval)
+    _check_output(args.output)
+    elsewhere = "measured in this process" if args.workers or args.scheduler else ""
+    progress = SweepProgress(
+        sys.stderr,
+        poses_per_design=sweep.poses_per_design,
+        interval=args.progress_interval,
+        rate=design_rate(sweep),
+        hint=elsewhere,
+    )
     mode = "in-process"
     try:
         if args.workers:
