@@ -52,13 +52,12 @@ class Evaluation:
     cable_margin: np.ndarray
     status: np.ndarray
     tipping_margin: np.ndarray | None = None
-    routes: dict[str, int] | None = None
+    routes: dict[str, int] = field(default_factory=dict)
     """How many poses each route took (`mcdpr.engine.Margins.routes`; per-pose methods: the method)."""
     clearance: np.ndarray | None = None
     reasons: tuple[str, ...] | None = None
     models_conditions: bool = False
     """Whether the robot has geometric conditions (then their classes are counted)."""
-    routes: dict[str, int] = field(default_factory=dict)
 
     @property
     def status_labels(self) -> np.ndarray:

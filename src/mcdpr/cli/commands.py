@@ -46,7 +46,23 @@ def cmd_check(args) -> int:
         from mcdpr.statics.platform import pose_columns
 
         print(f"  pose: {','.join(pose_columns(robot))}; characteristic length {robot.characteristic_length:g} m")
-    print(f"  required wrench set: {len(robot.required_wrench_set)} vertex(es) {robot.required_wrench_set.tolist()} N")
+    if robot.inertia is not None:
+        print(f"  inertia: {_numbers(robot.inertia)} kg m^2 (about the centre of mass, platform frame)")
+    if robot.acceleration_set is not None:
+        box = robot.acceleration_set
+        linear = ", ".join(f"a_{'xyz'[k]} in [{lo:g}, {hi:g}]" for k, (lo, hi) in enumerate(box[: robot.dim]))
+        axes = "z" if robot.dim == 2 else "xyz"
+        angular = ", ".join(f"alpha_{axes[k]} in [{lo:g}, {hi:g}]" for k, (lo, hi) in enumerate(box[robot.dim :]))
+        print(
+            f"  dynamic required wrench set: accelerations {linear} m/s^2"
+            + (f", {angular} rad/s^2" if angular else "")
+            + f" (the wrenches of the box's {2 ** len(box)} corners)"
+        )
+    print(f"  required wrench set: {len(robot.required_wrench_set)} vertex(es) {_numbers(robot.required_wrench_set)} N")
+    if robot.obstacles:
+        print(f"  {len(robot.obstacles)} obstacle(s):")
+        for obstacle in robot.obstacles:
+            print(f"    {obstacle.name}: {_shape_text(obstacle)}")
     print(f"  {len(robot.bases)} bases, {robot.num_cables} cables:")
     for base in robot.bases:
         kind = "fixed" if base.fixed else f"mobile, {base.mass:g} kg, CoG {base.center_of_mass.tolist()}"
@@ -60,9 +76,44 @@ def cmd_check(args) -> int:
                 for name, (lo, hi) in zip(PLACEMENT_COORDINATES[robot.dim], base.placement, strict=True)
             )
             print(f"      placement: {ranges}")
+        if base.body is not None:
+            print(f"      body: {_shape_text(base.body)}")
         for c in base.cables:
-            print(f"      {c.name}: exit point {c.exit_point.tolist()}, tension [{c.t_min:g}, {c.t_max:g}] N")
+            length = "" if c.length is None else f", length [{c.length[0]:g}, {c.length[1]:g}] m"
+            print(f"      {c.name}: exit point {c.exit_point.tolist()}, tension [{c.t_min:g}, {c.t_max:g}] N{length}")
     return 0
+
+
+def _numbers(values) -> str:
+    """Numbers (any nesting) as ``[[1, 0.5], [2, 3]]`` on one line, each with ``:g``."""
+    import numpy as np
+
+    values = np.asarray(values)
+    if values.ndim == 0:
+        return f"{float(values):g}"
+    return "[" + ", ".join(_numbers(v) for v in values) + "]"
+
+
+def _shape_text(obstacle) -> str:
+    """An obstacle or base body in words: its kind and size (`mcdpr check`)."""
+    from mcdpr.model.robot import polygon_area
+
+    if obstacle.kind in ("polygon", "prism"):
+        v = obstacle.vertices
+        (x0, y0), (x1, y1) = v.min(axis=0), v.max(axis=0)
+        text = (
+            f"{len(v)} vertices, x in [{x0:g}, {x1:g}] m, y in [{y0:g}, {y1:g}] m, area {abs(polygon_area(v)):.4g} m^2"
+        )
+        if obstacle.kind == "polygon":
+            return f"polygon, {text}"
+        return f"prism from z = 0 to {obstacle.height:g} m, footprint of {text}"
+    if obstacle.kind == "box":
+        size = " x ".join(f"{d:g}" for d in obstacle.upper - obstacle.lower)
+        return f"box from {_numbers(obstacle.lower)} to {_numbers(obstacle.upper)} m ({size} m)"
+    return (
+        f"vertical cylinder, centre {_numbers(obstacle.center)} m, radius {obstacle.radius:g} m, "
+        f"from z = 0 to {obstacle.height:g} m"
+    )
 
 
 def cmd_aws(args) -> int:

@@ -17,7 +17,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from mcdpr.errors import McdprError, RobotFileError
-from mcdpr.model.robot import Base, Cable, Obstacle, Robot
+from mcdpr.model.robot import Base, Cable, Obstacle, Robot, polygon_area
 
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 # A point is a list of coordinates: 2 for planar robots (x, y), 3 for spatial robots (x, y, z).
@@ -657,8 +657,7 @@ def _robot_from_spec(spec: RobotSpec) -> Robot:
 
 def _ccw(vertices) -> np.ndarray:
     v = np.array(vertices, float)
-    area = np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1])
-    return v if area > 0 else v[::-1].copy()
+    return v if polygon_area(v) > 0 else v[::-1].copy()
 
 
 def _obstacle(o: ObstacleSpec, k: int) -> Obstacle:

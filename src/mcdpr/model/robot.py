@@ -105,6 +105,16 @@ class Cable:
             object.__setattr__(self, "length", (float(self.length[0]), float(self.length[1])))
 
 
+def polygon_area(vertices) -> float:
+    """Signed area (m²) of a simple polygon ``vertices`` (k, 2): positive when counter-clockwise.
+
+    >>> polygon_area([[0, 0], [2, 0], [2, 1], [0, 1]])
+    2.0
+    """
+    v = np.asarray(vertices, dtype=float)
+    return 0.5 * float(np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1]))
+
+
 @dataclass(frozen=True)
 class Obstacle:
     """Something in the workspace that no cable may touch (`mcdpr.engine.conditions`).
