@@ -261,6 +261,15 @@ def parse_args(argv=None):
     parser.add_argument(
         "--write", action="store_true", help="also write docs/performance.md and docs/scaling.png (default: print only)"
     )
+    parser.add_argument(
+        "--against",
+        metavar="REF",
+        help="only compare the planar engine with the one of git revision REF (a temporary worktree), "
+        "each in its own process on the same poses; with --write, into its own section of docs/performance.md",
+    )
+    parser.add_argument(
+        "--rounds", type=int, default=3, help="with --against: alternating runs of each tree (default 3)"
+    )
     return parser.parse_args(argv)
 
 
@@ -274,8 +283,128 @@ def publish(text, scaling, *, write: bool, docs: Path = DOCS) -> list[Path]:
     return [docs / "performance.md", docs / "scaling.png"]
 
 
+# --- the planar engine against an earlier revision ---------------------------------------------
+
+AGAINST_START, AGAINST_END = "<!-- bench-against:start -->", "<!-- bench-against:end -->"
+
+AGAINST_SNIPPET = """
+import sys, time
+import numpy as np
+import mcdpr
+robot_file, poses_file, out_file, repeat = sys.argv[1:5]
+robot = mcdpr.load_robot(robot_file)
+poses = np.load(poses_file)
+mcdpr.evaluate(robot, poses[:10])  # compile or load numba's cache
+best = float("inf")
+for _ in range(int(repeat)):
+    t = time.perf_counter()
+    ev = mcdpr.evaluate(robot, poses)
+    best = min(best, time.perf_counter() - t)
+np.save(out_file, np.stack([ev.margin, ev.cable_margin]))
+print(mcdpr.__file__, best)
+"""
+
+
+def git(*args, cwd=ROOT):
+    return subprocess.run(["git", *args], cwd=cwd, capture_output=True, text=True, check=True).stdout.strip()
+
+
+def compare_against(ref, *, n, repeat, rounds, robot_file=ROBOT_FILE):
+    """Time ``mcdpr.evaluate`` on the same ``n`` poses in this tree and in a temporary git worktree
+    of ``ref``, each in its own process (its own numba cache), alternating ``rounds`` times; the
+    best time of each side. Returns a dict with both rates, their ratio and the largest difference
+    of the margins."""
+    commit = git("rev-parse", "--verify", f"{ref}^{{commit}}")
+    here = git("rev-parse", "HEAD")
+    dirty = bool(git("status", "--porcelain", "--untracked-files=no"))
+    import mcdpr
+    from mcdpr.analysis.workspace import default_bounds
+
+    robot = mcdpr.load_robot(robot_file)
+    (x0, x1), (y0, y1) = default_bounds(robot)
+    poses = np.random.default_rng(2024).uniform([x0, y0], [x1, y1], size=(n, 2))
+    with tempfile.TemporaryDirectory(prefix="mcdpr-against-") as tmp:
+        tmp = Path(tmp)
+        tree = tmp / "ref"
+        np.save(tmp / "poses.npy", poses)
+        git("worktree", "add", "--detach", str(tree), commit)
+        try:
+            sides = {"ref": tree / "src", "this": ROOT / "src"}
+            best = {"ref": np.inf, "this": np.inf}
+            load = [os.getloadavg()[0]]
+            for _ in range(rounds):
+                for side, src in sides.items():
+                    env = dict(os.environ, PYTHONPATH=str(src))
+                    where, seconds = run_python(
+                        AGAINST_SNIPPET, robot_file, tmp / "poses.npy", tmp / f"{side}.npy", repeat, env=env
+                    )
+                    if not where.startswith(str(src)):
+                        raise SystemExit(f"--against: the {side} process imported mcdpr from {where}, not {src}")
+                    best[side] = min(best[side], float(seconds))
+            load.append(os.getloadavg()[0])
+            ref_out, this_out = np.load(tmp / "ref.npy"), np.load(tmp / "this.npy")
+        finally:
+            git("worktree", "remove", "--force", str(tree))
+    finite = np.isfinite(ref_out) & np.isfinite(this_out)
+    same_inf = bool(np.array_equal(np.isfinite(ref_out), np.isfinite(this_out)))
+    diff = float(np.max(np.abs(ref_out[finite] - this_out[finite]), initial=0.0)) if same_inf else np.inf
+    return {
+        "ref": ref,
+        "commit": commit,
+        "here": here,
+        "dirty": dirty,
+        "n": n,
+        "repeat": repeat,
+        "rounds": rounds,
+        "rate_ref": n / best["ref"],
+        "rate_this": n / best["this"],
+        "ratio": best["ref"] / best["this"],
+        "diff": diff,
+        "tolerance": 1e-9 * robot.force_scale,
+        "load": load,
+    }
+
+
+def render_against(r) -> str:
+    tree = f"`{r['here'][:10]}`" + (" with uncommitted changes" if r["dirty"] else "")
+    return (
+        f"Measured by `.venv/bin/python benchmarks/bench_engine.py --against {r['ref']}` on "
+        f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}: `mcdpr.evaluate` of the bundled four-cable robot "
+        f"on the same {r['n']:,} random poses, in {tree} and in a temporary git worktree of `{r['ref']}` "
+        f"(`{r['commit'][:10]}`), each in its own process, {r['rounds']} alternating rounds of best-of-{r['repeat']}. "
+        f"Load average (1 min) {r['load'][0]:.2f} before, {r['load'][1]:.2f} after, on {os.cpu_count()} cores "
+        "shared with other jobs.\n\n"
+        "| tree | poses/s |\n|---|---:|\n"
+        f"| `{r['ref']}` | {r['rate_ref']:,.0f} |\n"
+        f"| this tree | {r['rate_this']:,.0f} |\n"
+        f"| **ratio (this / `{r['ref']}`)** | **{r['ratio']:.3f}** |\n\n"
+        f"Largest difference of the margins between the two trees: {r['diff']:.1e} N."
+    )
+
+
+def write_against(path, text):
+    """Replace the section between the ``bench-against`` markers of ``path`` (appended if absent)."""
+    old = path.read_text()
+    if AGAINST_START not in old or AGAINST_END not in old:
+        old = old.rstrip() + "\n\n" + AGAINST_START + "\n" + AGAINST_END + "\n"
+    head, rest = old.split(AGAINST_START, 1)
+    _, tail = rest.split(AGAINST_END, 1)
+    from mcdpr._files import write_text
+
+    write_text(path, head + AGAINST_START + "\n" + text + "\n" + AGAINST_END + tail)
+
+
 def main(argv=None):
     args = parse_args(argv)
+    if args.against:
+        n = args.n or (200_000 if args.quick else 1_000_000)
+        r = compare_against(args.against, n=n, repeat=args.repeat or (3 if args.quick else 5), rounds=args.rounds)
+        text = render_against(r)
+        print(text)
+        if args.write:
+            write_against(DOCS / "performance.md", text)
+            print(f"wrote {DOCS / 'performance.md'}")
+        return 0 if r["diff"] <= r["tolerance"] else 1
     quick = args.quick
     n = args.n or 1_000_000
     sample = args.sample or (300 if quick else 1000)

@@ -62,3 +62,16 @@ def test_every_benchmark_that_writes_files_has_a_write_option(path):
     if WRITES.search(source):
         assert '"--write"' in source, f"{path.name} writes files but has no --write option"
         assert "--no-write" not in source
+
+
+def test_bench_engine_against_parses_and_writes_its_own_section(tmp_path):
+    bench = load("bench_engine")
+    args = bench.parse_args(["--against", "HEAD~1"])
+    assert args.against == "HEAD~1" and args.write is False
+    doc = tmp_path / "performance.md"
+    doc.write_text("# Performance\n\n<!-- bench:start -->\nold engine\n<!-- bench:end -->\n")
+    bench.write_against(doc, "first")
+    bench.write_against(doc, "second")
+    text = doc.read_text()
+    assert "<!-- bench-against:start -->\nsecond\n<!-- bench-against:end -->" in text
+    assert "first" not in text and "old engine" in text

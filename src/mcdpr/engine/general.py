@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from mcdpr.engine.geometry import clip_polygon
 from mcdpr.model.robot import Robot
 from mcdpr.sets.planar import RELATIVE_TOLERANCE
 from mcdpr.statics.platform import EXIT_POINT_TOLERANCE, as_pose_array
@@ -78,30 +79,6 @@ def _batch_statics(robot: Robot, poses: np.ndarray):
 
 
 @numba.njit(cache=True)
-def _clip_polygon(poly, nv, a0, a1, b, out):
-    """Sutherland-Hodgman: the part of poly[:nv] with a0 x + a1 y ≤ b, into out; returns count."""
-    m = 0
-    for i in range(nv):
-        k = i - 1 if i > 0 else nv - 1
-        px, py = poly[k, 0], poly[k, 1]
-        cx, cy = poly[i, 0], poly[i, 1]
-        fp = a0 * px + a1 * py - b
-        fc = a0 * cx + a1 * cy - b
-        if fc <= 0.0:
-            if fp > 0.0:
-                s = fp / (fp - fc)
-                out[m, 0], out[m, 1] = px + s * (cx - px), py + s * (cy - py)
-                m += 1
-            out[m, 0], out[m, 1] = cx, cy
-            m += 1
-        elif fp <= 0.0:
-            s = fp / (fp - fc)
-            out[m, 0], out[m, 1] = px + s * (cx - px), py + s * (cy - py)
-            m += 1
-    return m
-
-
-@numba.njit(cache=True)
 def _nonempty(A, b, scale, tol):
     """Is {λ : A λ ≤ b + tol · scale} non-empty (bounded, dimension k = A.shape[1] ≤ 4)? -1: k > 4."""
     m, k = A.shape
@@ -131,7 +108,7 @@ def _nonempty(A, b, scale, tol):
         poly[3, 0], poly[3, 1] = -radius, radius
         nv = 4
         for i in range(m):
-            nv = _clip_polygon(poly, nv, A[i, 0], A[i, 1], b[i] + tol * scale[i], out)
+            nv = clip_polygon(poly, nv, A[i, 0], A[i, 1], b[i] + tol * scale[i], out)
             if nv == 0:
                 return 0
             for v in range(nv):

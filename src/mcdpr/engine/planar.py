@@ -34,6 +34,7 @@ from typing import Literal
 import numba
 import numpy as np
 
+from mcdpr.engine.geometry import clip_polygon
 from mcdpr.model.robot import Robot
 from mcdpr.sets.planar import RELATIVE_TOLERANCE
 from mcdpr.statics.planar import CONTACT_TOLERANCE, EXIT_POINT_TOLERANCE, weight_moments, weight_moments_of
@@ -86,37 +87,6 @@ def _edge_key(dx, dy):
     """A pseudo-angle of the direction (dx, dy) ≠ 0: in [0, 4), increasing with its angle from +x."""
     c = dx / (abs(dx) + abs(dy))
     return 1.0 - c if dy >= 0.0 else 3.0 + c
-
-
-@numba.njit(inline="always", **_JIT)
-def _clip(polys, j, n, ax, ay, b, out):
-    """Sutherland-Hodgman: the part of the convex polygon ``polys[j, :n]`` with
-    ``ax x + ay y ≤ b`` (written back into it); returns the new vertex count."""
-    m = 0
-    for i in range(n):
-        k = i - 1 if i > 0 else n - 1
-        cx, cy = polys[j, i, 0], polys[j, i, 1]
-        px, py = polys[j, k, 0], polys[j, k, 1]
-        fc = ax * cx + ay * cy - b
-        fp = ax * px + ay * py - b
-        if fc <= 0.0:
-            if fp > 0.0:
-                s = fp / (fp - fc)
-                out[m, 0] = px + s * (cx - px)
-                out[m, 1] = py + s * (cy - py)
-                m += 1
-            out[m, 0] = cx
-            out[m, 1] = cy
-            m += 1
-        elif fp <= 0.0:
-            s = fp / (fp - fc)
-            out[m, 0] = px + s * (cx - px)
-            out[m, 1] = py + s * (cy - py)
-            m += 1
-    for i in range(m):
-        polys[j, i, 0] = out[i, 0]
-        polys[j, i, 1] = out[i, 1]
-    return m
 
 
 @numba.njit(inline="always", **_JIT)
@@ -598,11 +568,11 @@ def _base_polygon(j, s, px, py, slot_left, slot_right, slot_G, corner, gx, gy, c
     ``polys[j, :nv[j]]``, from ``Z_j`` (``corner[j]``, ``gx[j]``, ``gy[j]``, ``count[j]``)."""
     _zonotope_polygon(j, count[j], corner, gx, gy, polys, nv)
     n = nv[j]
+    poly = polys[j]
     ax, ay = _tipping_normal(px, py, slot_right[s, 0], slot_right[s, 1], 1.0)
-    n = _clip(polys, j, n, ax, ay, slot_G[s, 1], scratch)
+    n = clip_polygon(poly, n, ax, ay, slot_G[s, 1], scratch)  # into scratch, and back
     ax, ay = _tipping_normal(px, py, slot_left[s, 0], slot_left[s, 1], -1.0)
-    n = _clip(polys, j, n, ax, ay, -slot_G[s, 0], scratch)
-    nv[j] = n
+    nv[j] = clip_polygon(scratch, n, ax, ay, -slot_G[s, 0], poly)
 
 
 @numba.njit(**_JIT)
