@@ -58,6 +58,96 @@ def grid_poses(robot, per_axis):
     return np.column_stack([X.ravel(), Y.ravel(), Z.ravel(), np.zeros((X.size, 3))])
 
 
+def example_robots():
+    """Every robot file among the bundled examples (sweep files and the like are left out)."""
+    folder = Path(mcdpr.example_path("fastkit_like")).parent
+    out = []
+    for path in sorted(folder.glob("*.yaml")):
+        try:
+            out.append((path, mcdpr.load_robot(path)))
+        except mcdpr.McdprError:
+            continue  # not a robot file (a sweep file)
+    return out
+
+
+def any_poses(robot, n, rng):
+    """Random poses of any bundled kind: the 6-DoF box of `random_poses`, or over a planar robot's map."""
+    if robot.pose_dim == 6:
+        return random_poses(robot, n, rng)
+    from mcdpr.analysis.workspace import default_bounds
+
+    (x0, x1), (y0, y1) = default_bounds(robot)
+    return rng.uniform([x0, y0], [x1, y1], size=(n, 2))
+
+
+def one_pose_times(robot, poses, repeats):
+    """For each pose, the best of ``repeats`` wall times of one `mcdpr.engine.margins` call with
+    that pose alone, next to pycapacity's per pose on the same scaled W and tension box; and the
+    routes the single calls took."""
+    from pycapacity.algorithms import hyper_plane_shift_method
+
+    from mcdpr import engine
+
+    S = wrench_scale(robot)
+    t_min, t_max = robot.tension_limits
+    R = robot.required_wrench_set * S
+    Ws = [S[:, None] * W for W in wrench_matrix_nd(robot, poses)]
+    ours, theirs, routes = [], [], {}
+    for p, W in zip(poses, Ws, strict=True):
+        best_ours = best_theirs = np.inf
+        for _ in range(repeats):
+            start = time.perf_counter()
+            result = engine.margins(robot, p[None, :])
+            best_ours = min(best_ours, time.perf_counter() - start)
+            start = time.perf_counter()
+            H, d = hyper_plane_shift_method(W, t_min, t_max)
+            float(np.min(np.ravel(d)[None, :] - R @ np.asarray(H).T))
+            best_theirs = min(best_theirs, time.perf_counter() - start)
+        ours.append(best_ours)
+        theirs.append(best_theirs)
+        for k, v in result.routes.items():
+            routes[k] = routes.get(k, 0) + v
+    return np.array(ours), np.array(theirs), routes
+
+
+FIRST_CALL = """
+import sys, time
+import numpy as np
+t0 = time.perf_counter()
+import mcdpr
+import mcdpr.engine.general
+import mcdpr.engine.planar  # numba's import, not timed
+from mcdpr import engine
+robot = mcdpr.load_robot(sys.argv[1])
+pose = np.array([float(v) for v in sys.argv[2:]])
+t1 = time.perf_counter()
+engine.margins(robot, pose[None, :])
+t2 = time.perf_counter()
+from pycapacity.algorithms import hyper_plane_shift_method
+from mcdpr.statics.platform import wrench_matrix_nd, wrench_scale
+W = wrench_scale(robot)[:, None] * wrench_matrix_nd(robot, pose)
+t3 = time.perf_counter()
+hyper_plane_shift_method(W, *robot.tension_limits)
+t4 = time.perf_counter()
+print(t2 - t1, t4 - t3)
+"""
+
+
+def first_calls(path, pose):
+    """The first `margins` call of a fresh process (imports done, numba's machine code loaded from
+    its cache by the call) and pycapacity's first call in the same process, in seconds."""
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-c", FIRST_CALL, str(path), *map(repr, pose.tolist())],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split()
+    return float(out[0]), float(out[1])
+
+
 def best_time(fn, repeats):
     times = []
     for _ in range(repeats):
@@ -124,12 +214,28 @@ def main(argv=None):
         for poses in (P, grid):
             for k, v in margins_nd(robot, poses).routes.items():
                 routes[k] = routes.get(k, 0) + v
-        single = [best_time(lambda p=p, robot=robot: margins_nd(robot, p[None, :]), 1) for p in P[:300]]
-        single += [best_time(lambda p=p, robot=robot: margins_nd(robot, p[None, :]), 1) for p in grid[::7]]
         shown = ", ".join(f"{k} {v:,}" for k, v in routes.items())
-        routes_lines.append(
-            f"| `{name}` | {len(P) + len(grid):,} | {shown} | {max(single) * 1e3:.2f} | {t_pyc * 1e3:.2f} |"
+        routes_lines.append(f"| `{name}` | {len(P) + len(grid):,} | {shown} |")
+    # One pose per call, every bundled robot (planar ones too): ours against pycapacity's.
+    single_lines = []
+    for path, robot in example_robots():
+        name = path.stem
+        rng = np.random.default_rng(1)
+        P = any_poses(robot, 300 if not args.quick else 60, rng)
+        if robot.pose_dim == 6:
+            P = np.vstack([P, grid_poses(robot, 12 if not args.quick else 6)[::7]])
+        from mcdpr import engine
+
+        engine.margins(robot, P[:2])  # compile (or load from numba's cache)
+        ours, theirs, routes = one_pose_times(robot, P, 3)
+        cold_ours, cold_theirs = first_calls(path, P[0])
+        shown = ", ".join(f"{k} {v:,}" for k, v in routes.items())
+        single_lines.append(
+            f"| `{name}` | {robot.pose_dim} | {len(P):,} | {shown} | {np.median(ours) * 1e3:.3f} | "
+            f"**{ours.max() * 1e3:.2f}** | {np.median(theirs) * 1e3:.2f} | {theirs.min() * 1e3:.2f} | "
+            f"{cold_ours * 1e3:.1f} | {cold_theirs * 1e3:.1f} |"
         )
+        print(single_lines[-1], flush=True)
     load_after = load()
     cpu = platform.processor() or platform.machine()
     try:
@@ -157,11 +263,17 @@ def main(argv=None):
         *lines,
     ]
     routes_table = [
-        "| robot | poses (random + grid) | routes taken | slowest single-pose call, ms | pycapacity per pose, ms |",
-        "|---|---:|---|---:|---:|",
+        "| robot | poses (random + grid) | routes taken |",
+        "|---|---:|---|",
         *routes_lines,
     ]
-    text = "\n".join([header, "", *table, "", *routes_table])
+    single_table = [
+        "| robot | pose dim | poses | routes of the one-pose calls | ours, median ms | **ours, slowest ms** | "
+        "pycapacity, median ms | pycapacity, fastest ms | ours, first call ms | pycapacity, first call ms |",
+        "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|",
+        *single_lines,
+    ]
+    text = "\n".join([header, "", *table, "", *routes_table, "", *single_table])
     print(text)
     if args.write:
         doc = DOC.read_text()

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from mcdpr.engine.cache import per_robot
 from mcdpr.engine.geometry import clip_polygon
 from mcdpr.model.robot import Robot
 from mcdpr.sets.planar import RELATIVE_TOLERANCE
@@ -65,17 +66,30 @@ def pack_robot_nd(robot: Robot) -> PackedRobotND:
     )
 
 
+def _rows_of(robot: Robot):
+    """The robot's base rows (`mcdpr.statics.constraints.base_rows`, built once per robot), their
+    bases and which are slip rows."""
+    from mcdpr.statics.constraints import base_rows
+
+    def build(robot):
+        rows = base_rows(robot)
+        slip = np.array([kind == "slip" for kind in rows.kind], dtype=np.bool_)
+        return rows, rows.base.astype(np.int64), slip
+
+    return per_robot(robot, "base_rows", build)
+
+
 def _batch_statics(robot: Robot, poses: np.ndarray):
-    """Wrench matrices and base rows of a batch of poses, from the one builder of each."""
-    from mcdpr.statics.constraints import base_constraints
+    """Wrench matrices and base rows of a batch of poses, from the one builder of each
+    (`base_rows` evaluated at the poses, as `mcdpr.statics.constraints.base_constraints` does)."""
+    from mcdpr.statics.constraints import evaluate_rows
     from mcdpr.statics.platform import wrench_matrix_nd
 
     W = np.ascontiguousarray(wrench_matrix_nd(robot, poses), dtype=np.float64)  # PoseError on an exit point
-    bc = base_constraints(robot, poses)
-    slip = np.array([kind == "slip" for kind in bc.kind], dtype=np.bool_)
-    C = np.ascontiguousarray(bc.normals, dtype=np.float64)
-    d = np.ascontiguousarray(bc.offsets, dtype=np.float64)
-    return W, C, d, bc.base.astype(np.int64), slip
+    rows, row_base, slip = _rows_of(robot)
+    C = np.ascontiguousarray(evaluate_rows(rows, poses[:, : robot.dim]), dtype=np.float64)
+    d = np.ascontiguousarray(np.broadcast_to(rows.offset, C.shape[:2]), dtype=np.float64)
+    return W, C, d, row_base, slip
 
 
 @numba.njit(cache=True)
@@ -1174,29 +1188,13 @@ def _pose_margins(
             out[mode], route[mode] = out[1], route[1]
 
 
-@numba.njit(parallel=True, cache=True)
-def _margins_kernel(
-    W_all, C_all, d_all, row_base, row_slip, scale, t_min, t_max, cable_base, num_bases, Rs, tol, modes, ranks_forced
-):
-    N, n, q = W_all.shape
-    k = q - n
-    out = np.full((N, modes), np.nan)
-    route = np.full((N, modes), _ROUTE_NOT_COVERED, dtype=np.int8)
-    q_of = np.zeros(num_bases, dtype=np.int64)
-    for s_ in range(q):
-        q_of[cable_base[s_]] += 1
-    cols_of = np.zeros((num_bases, max(1, q_of.max())), dtype=np.int64)
-    filled = np.zeros(num_bases, dtype=np.int64)
-    for s_ in range(q):
-        j = cable_base[s_]
-        cols_of[j, filled[j]] = s_
-        filled[j] += 1
-    if k < 0 or k > MAX_NULL_DIM:
-        return out, route
-    for s_ in range(q):
-        if not t_max[s_] - t_min[s_] > tol:
-            return out, route  # a fixed tension: T is lower-dimensional (hyperplane shifting)
-    for p in numba.prange(N):
+@numba.njit(cache=True)
+def _margins_range(lo, hi, W_all, C_all, d_all, consts, tol, modes, ranks_forced, out, route):
+    """The margins of poses ``lo:hi`` into ``out`` and ``route``, one after the other. ``consts``
+    are the robot's arrays (`_MarginConstants.arrays`)."""
+    row_base, row_slip, scale, t_min, t_max, cable_base, q_of, cols_of, Rs = consts
+    num_bases = q_of.shape[0]
+    for p in range(lo, hi):
         _pose_margins(
             W_all[p],
             C_all[p],
@@ -1217,7 +1215,57 @@ def _margins_kernel(
             out[p],
             route[p],
         )
-    return out, route
+
+
+_SERIAL_CHUNK = 16
+"""Poses per task of the parallel kernel; a batch of at most this many runs serially (no thread
+start-up for one pose or a few)."""
+
+
+@numba.njit(parallel=True, cache=True)
+def _margins_kernel(W_all, C_all, d_all, consts, tol, modes, ranks_forced, out, route):
+    """`_margins_range` over all poses, in parallel chunks of `_SERIAL_CHUNK` poses."""
+    N = W_all.shape[0]
+    chunks = (N + _SERIAL_CHUNK - 1) // _SERIAL_CHUNK
+    for c in numba.prange(chunks):
+        lo = c * _SERIAL_CHUNK
+        _margins_range(
+            lo, min(N, lo + _SERIAL_CHUNK), W_all, C_all, d_all, consts, tol, modes, ranks_forced, out, route
+        )
+
+
+@dataclass(frozen=True)
+class _MarginConstants:
+    """What `margins_nd` derives from the robot alone, once per robot (`per_robot`)."""
+
+    arrays: tuple  # row_base, row_slip, scale, t_min, t_max, cable_base, q_of, cols_of, R * scale
+    scale: np.ndarray
+    tol: float
+    modes: int
+    covered: bool  # whether the kernel applies at all (null-space dimension, no fixed tension)
+
+
+def _margin_constants(robot: Robot) -> _MarginConstants:
+    def build(robot):
+        from mcdpr.statics.platform import wrench_scale
+
+        _, row_base, slip = _rows_of(robot)
+        scale = wrench_scale(robot).astype(np.float64)
+        t_min, t_max = (t.astype(np.float64) for t in robot.tension_limits)
+        cable_base = robot.cable_base.astype(np.int64)
+        p, q, n = len(robot.bases), robot.num_cables, robot.wrench_dim
+        q_of = np.bincount(cable_base, minlength=p).astype(np.int64)
+        cols_of = np.zeros((p, max(1, int(q_of.max(initial=0)))), dtype=np.int64)
+        for j in range(p):
+            cols = np.flatnonzero(cable_base == j)
+            cols_of[j, : len(cols)] = cols
+        tol = RELATIVE_TOLERANCE * robot.force_scale
+        Rs = np.ascontiguousarray(robot.required_wrench_set * scale, dtype=np.float64)
+        covered = 0 <= q - n <= MAX_NULL_DIM and bool(np.all(t_max - t_min > tol))
+        arrays = (row_base, slip, scale, t_min, t_max, cable_base, q_of, cols_of, Rs)
+        return _MarginConstants(arrays, scale, tol, 3 if robot.has_friction else 2, covered)
+
+    return per_robot(robot, "margin_constants", build)
 
 
 @dataclass(frozen=True)
@@ -1279,35 +1327,23 @@ def margins_nd(robot: Robot, poses, *, _face_ranks: bool = False) -> MarginsND:
     """
     from mcdpr.sets.general import compute_wrench_set_nd
     from mcdpr.sets.wrench_set import capacity_margin
-    from mcdpr.statics.platform import wrench_scale
 
     P, _ = as_pose_array(robot, poses)
-    scale = wrench_scale(robot)
-    t_min, t_max = robot.tension_limits
+    k = _margin_constants(robot)
     R = robot.required_wrench_set
-    modes = 3 if robot.has_friction else 2
-    out = np.empty((len(P), modes))
-    codes = np.empty((len(P), modes), dtype=np.int8)
-    tol = RELATIVE_TOLERANCE * robot.force_scale
+    modes = k.modes
+    out = np.full((len(P), modes), np.nan)
+    codes = np.full((len(P), modes), _ROUTE_NOT_COVERED, dtype=np.int8)
     for start in range(0, len(P), _CHUNK):
         chunk = P[start : start + _CHUNK]
-        W, C, d, row_base, slip = _batch_statics(robot, chunk)
-        out[start : start + len(chunk)], codes[start : start + len(chunk)] = _margins_kernel(
-            W,
-            C,
-            d,
-            row_base,
-            slip,
-            scale,
-            t_min.astype(np.float64),
-            t_max.astype(np.float64),
-            robot.cable_base.astype(np.int64),
-            len(robot.bases),
-            np.ascontiguousarray(R * scale, dtype=np.float64),
-            tol,
-            modes,
-            _face_ranks,
-        )
+        W, C, d, _, _ = _batch_statics(robot, chunk)  # PoseError on an exit point, also where not covered
+        if not k.covered:
+            continue
+        part = (out[start : start + len(chunk)], codes[start : start + len(chunk)])
+        if len(chunk) <= _SERIAL_CHUNK:
+            _margins_range(0, len(chunk), W, C, d, k.arrays, k.tol, modes, _face_ranks, *part)
+        else:
+            _margins_kernel(W, C, d, k.arrays, k.tol, modes, _face_ranks, *part)
     sets = [(True, True), (False, False), (True, False)][:modes]
     for i in np.flatnonzero((codes == _ROUTE_NOT_COVERED).any(axis=1)):
         for mode, (tipping, friction) in enumerate(sets):

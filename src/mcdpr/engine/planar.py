@@ -780,62 +780,16 @@ def _margins_block(
 
 
 @numba.njit(parallel=True, **_JIT)
-def _margins_kernel(
-    poses,
-    exit_tol,
-    exits,
-    t_min,
-    t_max,
-    cable_start,
-    mobile,
-    slot_base,
-    slot_shift,
-    slot_left,
-    slot_right,
-    slot_G,
-    slot_of,
-    required,
-    tol,
-    max_cables,
-    direct,
-    pose_chunk,
-    place_chunk,
-    margin,
-    cable_margin,
-    defined,
-):
-    n = poses.shape[0]
-    K = slot_of.shape[0]
+def _margins_kernel(n, K, pose_chunk, place_chunk, *args):
+    """`_margins_block` over ``n`` poses × ``K`` placements in parallel blocks of ``pose_chunk``
+    poses × ``place_chunk`` placements; ``args`` are `_margins_block`'s after the block's range."""
     n_pose = (n + pose_chunk - 1) // pose_chunk
     n_place = (K + place_chunk - 1) // place_chunk
     for c in numba.prange(n_pose * n_place):
         a = c // n_place
         b = c - a * n_place
         _margins_block(
-            a * pose_chunk,
-            min(n, (a + 1) * pose_chunk),
-            b * place_chunk,
-            min(K, (b + 1) * place_chunk),
-            poses,
-            exit_tol,
-            exits,
-            t_min,
-            t_max,
-            cable_start,
-            mobile,
-            slot_base,
-            slot_shift,
-            slot_left,
-            slot_right,
-            slot_G,
-            slot_of,
-            required,
-            tol,
-            max_cables,
-            direct,
-            margin,
-            cable_margin,
-            defined,
+            a * pose_chunk, min(n, (a + 1) * pose_chunk), b * place_chunk, min(K, (b + 1) * place_chunk), *args
         )
 
 
@@ -914,7 +868,7 @@ def placement_margins(
     # chunks when K is large (so that a few task poses and many placements still use every core).
     place_chunk = min(K, 256) if K else 1
     pose_chunk = max(1, 2048 // place_chunk)
-    _margins_kernel(
+    args = (
         poses,
         EXIT_POINT_TOLERANCE,
         packed.exits,
@@ -932,10 +886,12 @@ def placement_margins(
         packed.tolerance,
         packed.max_cables,
         direct,
-        pose_chunk,
-        place_chunk,
         margin,
         cable_margin,
         defined,
     )
+    if n <= pose_chunk and K <= place_chunk:  # one block: no thread start-up (one pose, a few)
+        _margins_block(0, n, 0, K, *args)
+    else:
+        _margins_kernel(n, K, pose_chunk, place_chunk, *args)
     return margin.T, cable_margin.T, defined.T
