@@ -5,7 +5,7 @@ its weight, ``f = (0, m g)``), the stabilising tensions are the set
 
     T(p, f) = { t : W t = f,  t_min ≤ t ≤ t_max,  m_Crj(t) ≥ 0,  m_Clj(t) ≤ 0  for every mobile base j }
 
-(eqs. 6, 15, 19, 20; the tipping rows are those of `mcdpr.tension_space`). ``T`` is a convex
+(eqs. 6, 15, 19, 20; the tipping rows are those of `mcdpr.statics.constraints.base_rows`). ``T`` is a convex
 polytope of dimension ``q − rank W``; this module picks one point of it by a documented
 criterion that is unique and continuous along a trajectory, and reports each base's contact
 forces at those tensions.
@@ -53,8 +53,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mcdpr.errors import McdprError
 from mcdpr.model.robot import Robot
-from mcdpr.statics.planar import as_poses, cross2, tipping_moments, unit_vectors, weight_moments
+from mcdpr.statics.constraints import base_rows, evaluate_rows
+from mcdpr.statics.planar import as_poses, tipping_moments, unit_vectors
 
 SLACK_TOLERANCE = 1e-9
 """Normalised slack below which a row counts as violated (LP round-off; dimensionless)."""
@@ -150,7 +152,11 @@ def _rows(robot: Robot, p: np.ndarray, u: np.ndarray, *, tipping: bool) -> _Rows
         kind += ["t_max", "t_min"]
         owner += [cable.name, cable.name]
     if tipping:
-        G = weight_moments(robot)
+        # The tipping rows C_k(p) · f_j <= d_k of `base_rows`, in the tensions: (C_k(p) · u_s) t_s
+        # over base j's cables s. About the right contact: m_Cr = G_r − Σ (p − c_r) × u t >= 0,
+        # the left contact stays down (N_l = m_Cr / w); about the left one m_Cl <= 0 (N_r = −m_Cl / w).
+        rows = base_rows(robot, friction=False)
+        normals = evaluate_rows(rows, p[None, :])[0]
         cable_base = robot.cable_base
         for j, base in enumerate(robot.bases):
             if base.fixed:
@@ -159,24 +165,16 @@ def _rows(robot: Robot, p: np.ndarray, u: np.ndarray, *, tipping: bool) -> _Rows
             width = float(base.right_contact[0] - base.left_contact[0])
             weight = base.mass * robot.gravity
             unit = width * (weight if weight > 0 else max(1.0, float(t_max[cols].sum())))
-            # m_Cr = G_r − Σ (p − c_r) × u t ≥ 0: the left contact stays down (N_l = m_Cr / w).
-            row = np.zeros(q)
-            row[cols] = cross2(p - base.right_contact, u[cols])
-            A.append(row)
-            b.append(G[j, 1])
-            scale.append(unit)
-            labels.append(f"base {base.name} tips about its right contact (left contact lifts)")
-            kind.append("tip_left_lifts")
-            owner.append(base.name)
-            # m_Cl = G_l − Σ (p − c_l) × u t ≤ 0: the right contact stays down (N_r = −m_Cl / w).
-            row = np.zeros(q)
-            row[cols] = -cross2(p - base.left_contact, u[cols])
-            A.append(row)
-            b.append(-G[j, 0])
-            scale.append(unit)
-            labels.append(f"base {base.name} tips about its left contact (right contact lifts)")
-            kind.append("tip_right_lifts")
-            owner.append(base.name)
+            for side, lifts in (("right", "left"), ("left", "right")):
+                (k,) = [k for k in np.flatnonzero(rows.base == j) if rows.labels[k].endswith(f" {side}")]
+                row = np.zeros(q)
+                row[cols] = u[cols] @ normals[k]
+                A.append(row)
+                b.append(rows.offset[k])
+                scale.append(unit)
+                labels.append(f"base {base.name} tips about its {side} contact ({lifts} contact lifts)")
+                kind.append(f"tip_{lifts}_lifts")
+                owner.append(base.name)
     return _Rows(
         np.array(A).reshape(len(A), q),
         np.array(b, float),
@@ -353,6 +351,11 @@ def distribute_tensions(robot: Robot, poses, *, force=None, tipping: bool = True
     >>> bool(cables_only.feasible[0]), bool(cables_only.contact_forces[0, 0, 0] < 0)
     (True, True)
     """
+    if robot.end_effector_kind != "point" or robot.dim != 2:
+        raise McdprError(
+            f"robot {robot.name}: tension distribution takes a planar point-mass end-effector, "
+            f"not a {robot.end_effector_kind} in {robot.dim}-D"
+        )
     P, _ = as_poses(robot, poses)
     n = len(P)
     if force is None:

@@ -34,10 +34,12 @@ from typing import Literal
 import numba
 import numpy as np
 
+from mcdpr.engine.cache import per_robot
 from mcdpr.engine.geometry import clip_polygon
 from mcdpr.model.robot import Robot
 from mcdpr.sets.planar import RELATIVE_TOLERANCE
-from mcdpr.statics.planar import CONTACT_TOLERANCE, EXIT_POINT_TOLERANCE, weight_moments, weight_moments_of
+from mcdpr.statics.constraints import BaseRows, base_rows
+from mcdpr.statics.planar import CONTACT_TOLERANCE, EXIT_POINT_TOLERANCE
 
 
 @dataclass(frozen=True)
@@ -49,30 +51,34 @@ class PackedRobot:
     t_max: np.ndarray  # (q,)
     cable_start: np.ndarray  # (p + 1,) cables of base j are cable_start[j]:cable_start[j + 1]
     mobile: np.ndarray  # (p,) bool
-    left: np.ndarray  # (p, 2) left contact
-    right: np.ndarray  # (p, 2) right contact
-    weight_moment: np.ndarray  # (p, 2) G about the left and right contacts
-    com: np.ndarray  # (p, 2) centre of gravity
-    weight: np.ndarray  # (p,) m_j g
+    rows: BaseRows  # the tipping rows of `mcdpr.statics.constraints.base_rows`
+    row_of: np.ndarray  # (p, 2) base j's two rows (about its left and right contacts); 0 for a fixed base
     required: np.ndarray  # (m, 2) vertices of R
     tolerance: float
     max_cables: int
 
 
 def pack_robot(robot: Robot) -> PackedRobot:
+    """The kernel's arrays of a planar point-mass robot; its tipping rows are `base_rows`' (two per
+    mobile base, each ``(axis × (c − p)) · f_j ≤ offset`` with ``axis = ±z``), read as they are."""
     t_min, t_max = robot.tension_limits
     counts = [len(b.cables) for b in robot.bases]
+    rows = base_rows(robot, friction=False)
+    row_of = np.zeros((len(robot.bases), 2), dtype=np.intp)
+    for j, base in enumerate(robot.bases):
+        own = np.flatnonzero(rows.base == j)
+        if not base.fixed:
+            if len(own) != 2 or np.any(rows.constant[own]) or np.any(rows.axis[own, :2]):
+                raise ValueError(f"base {base.name}: the planar kernel takes two tipping rows about z, no moment")
+            row_of[j] = own
     return PackedRobot(
         exits=np.ascontiguousarray(robot.exit_points, dtype=np.float64),
         t_min=t_min.astype(np.float64),
         t_max=t_max.astype(np.float64),
         cable_start=np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
         mobile=np.array([not b.fixed for b in robot.bases]),
-        left=np.array([b.left_contact for b in robot.bases], dtype=np.float64),
-        right=np.array([b.right_contact for b in robot.bases], dtype=np.float64),
-        weight_moment=weight_moments(robot),
-        com=np.array([b.center_of_mass for b in robot.bases], dtype=np.float64),
-        weight=np.array([b.mass * robot.gravity for b in robot.bases], dtype=np.float64),
+        rows=rows,
+        row_of=row_of,
         required=np.ascontiguousarray(robot.required_wrench_set, dtype=np.float64),
         tolerance=RELATIVE_TOLERANCE * robot.force_scale,
         max_cables=max(max(counts), 1),
@@ -176,15 +182,17 @@ def _flat_margin(polys, nv, sl, required, tol, have_dir, e0x, e0y):
 
 
 @numba.njit(inline="always", **_JIT)
-def _tipping_normal(px, py, cx, cy, sign):
-    """``a`` of the tipping half-plane ``a · f_j ≤ ±G`` about contact ``c``: ``sign E (p − c)``
-    (sign +1 for the right contact, -1 for the left), zero on the contact (`CONTACT_TOLERANCE`)."""
+def _tipping_normal(px, py, cx, cy, axis_z):
+    """``a`` of a tipping row ``a · f_j ≤ offset`` of `mcdpr.statics.constraints.BaseRows` at the
+    pose ``p``: ``a = axis × (c − p)`` with ``axis = (0, 0, axis_z)`` through the contact ``c``
+    (``axis_z`` −1 about the right contact, +1 about the left one), zero on the contact
+    (`CONTACT_TOLERANCE`), as `mcdpr.statics.constraints.evaluate_rows` gives it."""
     rx = px - cx
     ry = py - cy
     # Squares that overflow are far from the contact, squares that underflow are on it.
     if rx * rx + ry * ry <= CONTACT_TOLERANCE * CONTACT_TOLERANCE:  # a compile-time constant
         return 0.0, 0.0
-    return -sign * ry, sign * rx
+    return axis_z * ry, -axis_z * rx
 
 
 @numba.njit(inline="always", **_JIT)
@@ -455,9 +463,9 @@ def _slot_zonotope(
     mobile,
     slot_base,
     slot_shift,
-    slot_left,
-    slot_right,
-    slot_G,
+    slot_point,
+    slot_axis,
+    slot_offset,
     tol,
     corner,
     gx,
@@ -546,33 +554,29 @@ def _slot_zonotope(
         z_hp[s, i0] = hp
         z_hm[s, i0] = hm
         z_w[s, i0] = width
-    # Does a tipping line cut the zonotope? Right contact: (p - c_r) x f_j <= G_r, that is
-    # a · f <= b with a = (-(p - c_r)_y, (p - c_r)_x), b = G_r; left: a and b negated, G_l.
+    # Does a tipping line a · f_j <= offset (the base's two rows) cut the zonotope?
     clipped = False
     if mobile[j]:
-        for side in range(2):
-            sign = 1.0 if side == 0 else -1.0
-            qx = slot_right[s, 0] if side == 0 else slot_left[s, 0]
-            qy = slot_right[s, 1] if side == 0 else slot_left[s, 1]
-            ax, ay = _tipping_normal(px, py, qx, qy, sign)
+        for r in range(2):
+            ax, ay = _tipping_normal(px, py, slot_point[s, r, 0], slot_point[s, r, 1], slot_axis[s, r])
             h = ax * cx + ay * cy
             for i in range(k):
                 h += max(0.0, ax * gx[s, i] + ay * gy[s, i])
-            clipped = clipped or h > sign * slot_G[s, 1 - side]
+            clipped = clipped or h > slot_offset[s, r]
     s_clipped[s] = clipped
 
 
 @numba.njit(inline="always", **_JIT)
-def _base_polygon(j, s, px, py, slot_left, slot_right, slot_G, corner, gx, gy, count, polys, nv, scratch):
+def _base_polygon(j, s, px, py, slot_point, slot_axis, slot_offset, corner, gx, gy, count, polys, nv, scratch):
     """Stage 1b: ``F_j = Z_j ∩ H_rj ∩ H_lj`` of a mobile base j in slot ``s`` as the polygon
     ``polys[j, :nv[j]]``, from ``Z_j`` (``corner[j]``, ``gx[j]``, ``gy[j]``, ``count[j]``)."""
     _zonotope_polygon(j, count[j], corner, gx, gy, polys, nv)
     n = nv[j]
     poly = polys[j]
-    ax, ay = _tipping_normal(px, py, slot_right[s, 0], slot_right[s, 1], 1.0)
-    n = clip_polygon(poly, n, ax, ay, slot_G[s, 1], scratch)  # into scratch, and back
-    ax, ay = _tipping_normal(px, py, slot_left[s, 0], slot_left[s, 1], -1.0)
-    nv[j] = clip_polygon(scratch, n, ax, ay, -slot_G[s, 0], poly)
+    ax, ay = _tipping_normal(px, py, slot_point[s, 0, 0], slot_point[s, 0, 1], slot_axis[s, 0])
+    n = clip_polygon(poly, n, ax, ay, slot_offset[s, 0], scratch)  # into scratch, and back
+    ax, ay = _tipping_normal(px, py, slot_point[s, 1, 0], slot_point[s, 1, 1], slot_axis[s, 1])
+    nv[j] = clip_polygon(scratch, n, ax, ay, slot_offset[s, 1], poly)
 
 
 @numba.njit(**_JIT)
@@ -590,9 +594,9 @@ def _margins_block(
     mobile,
     slot_base,
     slot_shift,
-    slot_left,
-    slot_right,
-    slot_G,
+    slot_point,
+    slot_axis,
+    slot_offset,
     slot_of,
     required,
     tol,
@@ -605,8 +609,9 @@ def _margins_block(
     """Margins of ``poses[q0:q1]`` in the placements ``k0:k1``, sharing scratch buffers.
 
     A placement ``k`` puts base ``j`` in the slot ``slot_of[k, j]``: the base's geometry at one of
-    its offsets (``slot_shift``: the shift along x of its exit points; ``slot_left``,
-    ``slot_right``, ``slot_G``: its moved contacts and their weight moments). Everything that
+    its offsets (``slot_shift``: the shift along x of its exit points; ``slot_point``,
+    ``slot_axis``, ``slot_offset``: its two tipping rows moved with it, shape (S, 2, 2), (S, 2) and
+    (S, 2), from `mcdpr.statics.constraints.BaseRows.translated`). Everything that
     depends on one base only (its zonotope, its tipping lines, its clipped polygon F_j, their own
     support values) is computed once per pose and slot, on first use; what couples the bases (the
     Minkowski sum and its margins) once per pose and placement.
@@ -677,9 +682,9 @@ def _margins_block(
                         mobile,
                         slot_base,
                         slot_shift,
-                        slot_left,
-                        slot_right,
-                        slot_G,
+                        slot_point,
+                        slot_axis,
+                        slot_offset,
                         tol,
                         corner,
                         gx,
@@ -744,7 +749,9 @@ def _margins_block(
                         gyj[j, i] = gy[s, i]
                     kj[j] = k
                     if mobile[slot_base[s]]:
-                        _base_polygon(j, s, px, py, slot_left, slot_right, slot_G, cj, gxj, gyj, kj, pj, nvj, scratch)
+                        _base_polygon(
+                            j, s, px, py, slot_point, slot_axis, slot_offset, cj, gxj, gyj, kj, pj, nvj, scratch
+                        )
                     else:
                         _zonotope_polygon(j, k, cj, gxj, gyj, pj, nvj)
                     n = nvj[j]
@@ -811,7 +818,7 @@ def margins(
     same numbers, ``"auto"`` the faster one for the robot's size. This is `placement_margins`
     with one placement, the robot as it is.
     """
-    packed = robot if isinstance(robot, PackedRobot) else pack_robot(robot)
+    packed = robot if isinstance(robot, PackedRobot) else per_robot(robot, "planar", pack_robot)
     margin, cable_margin, defined = placement_margins(packed, np.zeros((1, len(packed.mobile))), poses, support=support)
     return margin[0], cable_margin[0], defined[0]
 
@@ -841,7 +848,7 @@ def placement_margins(
     """
     if support not in ("auto", "direct", "sorted"):
         raise ValueError(f"unknown support method {support!r}; expected 'auto', 'direct' or 'sorted'")
-    packed = robot if isinstance(robot, PackedRobot) else pack_robot(robot)
+    packed = robot if isinstance(robot, PackedRobot) else per_robot(robot, "planar", pack_robot)
     direct = len(packed.t_min) <= DIRECT_MAX_CABLES if support == "auto" else support == "direct"
     poses = np.ascontiguousarray(poses, dtype=np.float64)
     shifts = np.asarray(shifts, dtype=np.float64)
@@ -855,11 +862,17 @@ def placement_margins(
         slot_shift.extend(values.tolist())
     slot_base = np.array(slot_base, dtype=np.int64)
     slot_shift = np.array(slot_shift, dtype=np.float64)
-    step = np.zeros((len(slot_base), 2))
-    step[:, 0] = slot_shift
-    slot_left = packed.left[slot_base] + step
-    slot_right = packed.right[slot_base] + step
-    slot_G = weight_moments_of(packed.weight[slot_base], packed.com[slot_base] + step, slot_left, slot_right)
+    # Each slot's two tipping rows, translated with its base (offsets by the one weight-moment rule).
+    step = np.zeros((2 * len(slot_base), 2))
+    step[:, 0] = np.repeat(slot_shift, 2)
+    # (A fixed base's slot holds some other row, never read: the kernel skips fixed bases.)
+    if len(packed.rows.offset):
+        moved = packed.rows.select(packed.row_of[slot_base].reshape(-1)).translated(step)
+        slot_point = moved.point[:, :2].reshape(-1, 2, 2)
+        slot_axis = moved.axis[:, 2].reshape(-1, 2)
+        slot_offset = moved.offset.reshape(-1, 2)
+    else:  # every base is fixed
+        slot_point, slot_axis, slot_offset = np.zeros((len(slot_base), 2, 2)), *np.zeros((2, len(slot_base), 2))
     n = len(poses)
     margin = np.empty((n, K))
     cable_margin = np.empty((n, K))
@@ -878,9 +891,9 @@ def placement_margins(
         packed.mobile,
         slot_base,
         slot_shift,
-        np.ascontiguousarray(slot_left),
-        np.ascontiguousarray(slot_right),
-        np.ascontiguousarray(slot_G),
+        np.ascontiguousarray(slot_point),
+        np.ascontiguousarray(slot_axis),
+        np.ascontiguousarray(slot_offset),
         slot_of,
         packed.required,
         packed.tolerance,

@@ -33,7 +33,7 @@ Fixed bases have no rows.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -84,7 +84,10 @@ class BaseRows:
     to the plane, ``∓z`` for the right/left contact, planar coordinates embedded as ``(x, y, 0)``);
     its ``constant`` is ``−axis`` in the moment components (none for a point mass). A slip row has
     ``axis = 0`` and a constant force row. ``kind[k]`` is ``"tipping"`` or ``"slip"``, ``labels[k]``
-    names the row. Shapes: ``constant`` (K, n), ``axis`` and ``point`` (K, 3), ``offset`` (K,).
+    names the row. A tipping row's offset is ``−axis · [(center − point) × weight]``, the moment of
+    its base's weight (`weight_moment`); ``center`` and ``weight`` hold that base's centre of
+    gravity and weight force (``(0, −m_j g, 0)`` planar, ``(0, 0, −m_j g)`` spatial) for every row.
+    Shapes: ``constant`` (K, n), ``axis``, ``point``, ``center`` and ``weight`` (K, 3), ``offset`` (K,).
     """
 
     base: np.ndarray
@@ -94,11 +97,14 @@ class BaseRows:
     axis: np.ndarray
     point: np.ndarray
     offset: np.ndarray
+    center: np.ndarray
+    weight: np.ndarray
 
-    def select(self, mask) -> BaseRows:
-        """The rows where ``mask`` is true."""
-        mask = np.asarray(mask, dtype=bool)
-        keep = np.flatnonzero(mask)
+    def select(self, which) -> BaseRows:
+        """The rows where the boolean mask ``which`` is true, or the rows of the indices ``which``
+        (in that order, repeats allowed)."""
+        which = np.asarray(which)
+        keep = np.flatnonzero(which) if which.dtype == bool else which.astype(np.intp).reshape(-1)
         return BaseRows(
             self.base[keep],
             tuple(self.kind[k] for k in keep),
@@ -107,7 +113,22 @@ class BaseRows:
             self.axis[keep],
             self.point[keep],
             self.offset[keep],
+            self.center[keep],
+            self.weight[keep],
         )
+
+    def translated(self, shift) -> BaseRows:
+        """The rows with row k's base translated by ``shift[k]`` (shape (K, dim) or (dim,)): its
+        contacts and centre of gravity moved together, as `mcdpr.move_bases` moves a base without
+        turning it. The tipping offsets are recomputed by `_weight_moments` (the same numbers as
+        `base_rows` of the moved robot, bit for bit); slip rows do not depend on where the base is."""
+        move = np.zeros((len(self.offset), 3))
+        move[:, : np.shape(shift)[-1]] = shift
+        tipping = np.array([k == "tipping" for k in self.kind], dtype=bool)
+        point = np.where(tipping[:, None], self.point + move, self.point)
+        center = self.center + move
+        offset = np.where(tipping, -_weight_moments(center, point, self.axis, self.weight), self.offset)
+        return replace(self, point=point, center=center, offset=offset)
 
 
 @dataclass(frozen=True)
@@ -134,14 +155,30 @@ def _embed(v: np.ndarray) -> np.ndarray:
     return out
 
 
+def _weight_force(robot: Robot, base: Base) -> np.ndarray:
+    """Base j's weight ``w_gj`` in 3-D: down the vertical axis, ``−y`` planar, ``−z`` spatial."""
+    w = np.zeros(3)
+    w[len(base.center_of_mass) - 1] = -base.mass * robot.gravity
+    return w
+
+
+def _weight_moments(center: np.ndarray, point: np.ndarray, axis: np.ndarray, weight: np.ndarray) -> np.ndarray:
+    """``axis · [(g − c) × w_g]`` row by row (all shapes (K, 3)): the moments of the bases' weights
+    about the tipping axes, written out component by component so that one row gives the same bits
+    alone or in a batch."""
+    a = center - point
+    mx = a[:, 1] * weight[:, 2] - a[:, 2] * weight[:, 1]
+    my = a[:, 2] * weight[:, 0] - a[:, 0] * weight[:, 2]
+    mz = a[:, 0] * weight[:, 1] - a[:, 1] * weight[:, 0]
+    return axis[:, 0] * mx + axis[:, 1] * my + axis[:, 2] * mz
+
+
 def weight_moment(robot: Robot, base: Base, point, axis) -> float:
     """``axis · [(g_j − c) × w_gj]``: the moment of base j's weight ``w_gj`` (down the vertical
     axis: ``−y`` planar, ``−z`` spatial) about the axis through ``c``; the offsets of the tipping
     rows are its negative."""
-    dim = len(base.center_of_mass)
-    w = np.zeros(3)
-    w[dim - 1] = -base.mass * robot.gravity
-    return float(np.asarray(axis) @ np.cross(_embed(base.center_of_mass) - _embed(np.asarray(point)), w))
+    row = (np.array([v], dtype=float) for v in (_embed(base.center_of_mass), _embed(np.asarray(point)), axis))
+    return float(_weight_moments(*row, _weight_force(robot, base)[None])[0])
 
 
 def _tipping_axes(base: Base):
@@ -178,7 +215,7 @@ def base_rows(robot: Robot, *, tipping: bool = True, friction: bool = True) -> B
     or support edge (with ``tipping``) and slip (with ``friction``, bases with a friction
     coefficient). Fixed bases have no rows. The one place every base condition is written."""
     n, dim = robot.wrench_dim, robot.dim
-    base_of, kinds, labels, constants, axes, points, offsets = [], [], [], [], [], [], []
+    base_of, kinds, labels, constants, axes, points, offsets, centers, weights = [], [], [], [], [], [], [], [], []
 
     def add(j, kind, label, constant, axis, point, offset):
         base_of.append(j)
@@ -188,6 +225,8 @@ def base_rows(robot: Robot, *, tipping: bool = True, friction: bool = True) -> B
         axes.append(axis)
         points.append(point)
         offsets.append(offset)
+        centers.append(_embed(robot.bases[j].center_of_mass))
+        weights.append(_weight_force(robot, robot.bases[j]))
 
     for j, base in enumerate(robot.bases):
         if base.fixed:
@@ -197,8 +236,7 @@ def base_rows(robot: Robot, *, tipping: bool = True, friction: bool = True) -> B
                 constant = np.zeros(n)
                 if n > dim:  # the moment components: one (planar body, about z) or three
                     constant[dim:] = -axis[2] if n == 3 else -axis
-                offset = -weight_moment(robot, base, c, axis)
-                add(j, "tipping", f"tipping {base.name} {where}", constant, axis, _embed(c), offset)
+                add(j, "tipping", f"tipping {base.name} {where}", constant, axis, _embed(c), 0.0)  # offset below
         if friction and base.friction is not None:
             faces, factor = _slip_faces(base)
             mu = base.friction * factor
@@ -218,14 +256,22 @@ def base_rows(robot: Robot, *, tipping: bool = True, friction: bool = True) -> B
                     mu * base.mass * robot.gravity,
                 )
     K = len(kinds)
+    center = np.array(centers, dtype=float).reshape(K, 3)
+    weight = np.array(weights, dtype=float).reshape(K, 3)
+    axis = np.array(axes, dtype=float).reshape(K, 3)
+    point = np.array(points, dtype=float).reshape(K, 3)
+    tipping_row = np.array([k == "tipping" for k in kinds], dtype=bool)
+    offset = np.where(tipping_row, -_weight_moments(center, point, axis, weight), np.array(offsets, dtype=float))
     return BaseRows(
         np.array(base_of, dtype=np.intp),
         tuple(kinds),
         tuple(labels),
         np.array(constants, dtype=float).reshape(K, n),
-        np.array(axes, dtype=float).reshape(K, 3),
-        np.array(points, dtype=float).reshape(K, 3),
-        np.array(offsets, dtype=float).reshape(K),
+        axis,
+        point,
+        offset.reshape(K),
+        center,
+        weight,
     )
 
 
