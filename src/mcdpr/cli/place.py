@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 from mcdpr.cli.common import finite, load_robot_arg, positive_int, progress_bar
 
 
@@ -29,6 +31,36 @@ def announce_search(label: str, robot, task, resolution, *, budget=None, where: 
         announce_compile(engine_of(robot))
         rate = measure_rate(run, start=len(task), limit=count)
         announce_estimate(label, count, rate, hint="--resolution sets the grid")
+
+
+def search_inputs(args, task_path, outputs):
+    """The robot and the task poses of ``place`` and ``replan``, after checking the output paths
+    (``(path, suffixes)`` pairs, unset paths skipped) and ``--min-separation``."""
+    from mcdpr._files import check_output_path
+    from mcdpr.errors import McdprError
+
+    robot = load_robot_arg(args.robot)
+    for path, suffixes in outputs:
+        if path:
+            check_output_path(path, suffixes)
+    if args.min_separation < 0:
+        raise McdprError(f"--min-separation: must be >= 0 m, got {args.min_separation:g}")
+    return robot, read_task(robot, task_path)
+
+
+@contextmanager
+def search_errors(args, task_path, field):
+    """One line naming the file: a pose error names the task file (``field`` is the word the search
+    calls it by), any other error the robot file."""
+    from mcdpr.errors import McdprError, PoseError
+
+    try:
+        yield
+    except PoseError as error:
+        raise PoseError(f"{task_path}: {error}".replace(f": {field}:", ":")) from None
+    except McdprError as error:
+        message = str(error)
+        raise McdprError(message if message.startswith(str(args.robot)) else f"{args.robot}: {message}") from None
 
 
 def placement_json(search) -> dict:
@@ -80,21 +112,18 @@ def cmd_place(args) -> int:
     import numpy as np
     import yaml
 
-    from mcdpr._files import check_output_path, dumps_json, write_figure, write_text
+    from mcdpr._files import dumps_json, write_figure, write_text
     from mcdpr.analysis.placement import find_placement
-    from mcdpr.errors import McdprError, PoseError
     from mcdpr.model.file import _load_mapping, robot_from_dict
     from mcdpr.model.placement import placed_mapping
 
-    robot = load_robot_arg(args.robot)
-    check_output_path(args.output, (".yaml", ".yml", ".json"))
-    for path, suffixes in ((args.json, (".json",)), (args.plot, (".png", ".pdf", ".svg"))):
-        if path:
-            check_output_path(path, suffixes)
-    if args.min_separation < 0:
-        raise McdprError(f"--min-separation: must be >= 0 m, got {args.min_separation:g}")
-    task = read_task(robot, args.task)
-    try:
+    outputs = (
+        (args.output, (".yaml", ".yml", ".json")),
+        (args.json, (".json",)),
+        (args.plot, (".png", ".pdf", ".svg")),
+    )
+    robot, task = search_inputs(args, args.task, outputs)
+    with search_errors(args, args.task, "task"):
         announce_search("place", robot, task, args.resolution)
         search = find_placement(
             robot,
@@ -104,11 +133,6 @@ def cmd_place(args) -> int:
             resolution=args.resolution,
             progress=progress_bar("place", unit="placements"),
         )
-    except PoseError as error:
-        raise PoseError(f"{args.task}: {error}".replace(": task:", ":")) from None
-    except McdprError as error:
-        message = str(error)
-        raise McdprError(message if message.startswith(str(args.robot)) else f"{args.robot}: {message}") from None
     from pathlib import Path
 
     data = placed_mapping(_load_mapping(Path(args.robot)), robot, search.offsets)

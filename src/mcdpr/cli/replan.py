@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from mcdpr.cli.common import finite, load_robot_arg, positive_int, progress_bar
+from mcdpr.cli.common import finite, positive_int, progress_bar
 
 
 def plan_json(plan) -> dict:
@@ -51,19 +51,12 @@ def plan_json(plan) -> dict:
 
 
 def cmd_replan(args) -> int:
-    from mcdpr._files import check_output_path, dumps_json, write_figure, write_text
+    from mcdpr._files import dumps_json, write_figure, write_text
     from mcdpr.analysis.reconfiguration import REPLAN_BUDGET, plan_reconfigurations
-    from mcdpr.cli.place import announce_search, read_task
-    from mcdpr.errors import McdprError, PoseError
+    from mcdpr.cli.place import announce_search, search_errors, search_inputs
 
-    robot = load_robot_arg(args.robot)
-    check_output_path(args.output, (".json",))
-    if args.plot:
-        check_output_path(args.plot, (".png", ".pdf", ".svg"))
-    if args.min_separation < 0:
-        raise McdprError(f"--min-separation: must be >= 0 m, got {args.min_separation:g}")
-    path = read_task(robot, args.path)
-    try:
+    robot, path = search_inputs(args, args.path, ((args.output, (".json",)), (args.plot, (".png", ".pdf", ".svg"))))
+    with search_errors(args, args.path, "path"):
         announce_search("replan", robot, path, args.resolution, budget=REPLAN_BUDGET, where="path")
         plan = plan_reconfigurations(
             robot,
@@ -73,11 +66,6 @@ def cmd_replan(args) -> int:
             resolution=args.resolution,
             progress=progress_bar("replan", unit="placements"),
         )
-    except PoseError as error:
-        raise PoseError(f"{args.path}: {error}".replace(": path:", ":")) from None
-    except McdprError as error:
-        message = str(error)
-        raise McdprError(message if message.startswith(str(args.robot)) else f"{args.robot}: {message}") from None
     n = len(plan.segments)
     print(
         f"{robot.name}: {len(path)} waypoints in {n} segment{'s' if n > 1 else ''} "
