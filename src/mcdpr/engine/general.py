@@ -508,6 +508,29 @@ def _det(M, k):
 
 
 @numba.njit(cache=True)
+def _cross_product(M, idx, k, Msub, out):
+    """The generalised cross product of the k + 1 columns ``M[:k, idx]`` into ``out`` (k + 1,):
+    ``out_i = (−1)^i det(M[:k, idx without i])``, orthogonal to every row of them (``Msub``: k × k
+    scratch)."""
+    kk = k + 1
+    if k == 2:
+        i0, i1, i2 = idx[0], idx[1], idx[2]
+        out[0] = M[0, i1] * M[1, i2] - M[0, i2] * M[1, i1]
+        out[1] = M[0, i2] * M[1, i0] - M[0, i0] * M[1, i2]
+        out[2] = M[0, i0] * M[1, i1] - M[0, i1] * M[1, i0]
+        return
+    for i in range(kk):
+        for r in range(k):
+            c2 = 0
+            for c in range(kk):
+                if c != i:
+                    Msub[r, c2] = M[r, idx[c]]
+                    c2 += 1
+        val = _det(Msub, k)
+        out[i] = -val if i % 2 else val
+
+
+@numba.njit(cache=True)
 def _popcount(x):
     c = 0
     while x:
@@ -718,21 +741,7 @@ def _box_margin(Ws, Z, Nt, tp, t_min, t_max):
     for i in range(kk):
         idx[i] = i
     while True:
-        if k == 2:
-            i0, i1, i2 = idx[0], idx[1], idx[2]
-            beta[0] = Nt[0, i1] * Nt[1, i2] - Nt[0, i2] * Nt[1, i1]
-            beta[1] = Nt[0, i2] * Nt[1, i0] - Nt[0, i0] * Nt[1, i2]
-            beta[2] = Nt[0, i0] * Nt[1, i1] - Nt[0, i1] * Nt[1, i0]
-        else:
-            for i in range(kk):
-                for r in range(k):
-                    c2 = 0
-                    for c in range(kk):
-                        if c != i:
-                            Msub[r, c2] = Nt[r, idx[c]]
-                            c2 += 1
-                val = _det(Msub, k)
-                beta[i] = -val if i % 2 else val
+        _cross_product(Nt, idx, k, Msub, beta)
         bmax = 0.0
         for i in range(kk):
             bmax = max(bmax, abs(beta[i]))
@@ -973,21 +982,7 @@ def _mode_margin(
             idx[depth] = idx[depth - 1]
             continue
         # α: the generalised cross product of the columns P[:, idx] (it spans their null space).
-        if k == 2:
-            i0, i1, i2 = idx[0], idx[1], idx[2]
-            alpha[0] = P[0, i1] * P[1, i2] - P[0, i2] * P[1, i1]
-            alpha[1] = P[0, i2] * P[1, i0] - P[0, i0] * P[1, i2]
-            alpha[2] = P[0, i0] * P[1, i1] - P[0, i1] * P[1, i0]
-        else:
-            for i in range(kk):
-                for r in range(k):
-                    c2 = 0
-                    for c in range(kk):
-                        if c != i:
-                            Msub[r, c2] = P[r, idx[c]]
-                            c2 += 1
-                val = _det(Msub, k)
-                alpha[i] = -val if i % 2 else val
+        _cross_product(P, idx, k, Msub, alpha)
         amax = 0.0
         for i in range(kk):
             amax = max(amax, abs(alpha[i]))
@@ -1101,28 +1096,12 @@ def _mode_margin(
 
 
 @numba.njit(cache=True)
-def _pose_margins(
-    W_all_p,
-    C_p,
-    d_p,
-    row_base,
-    row_slip,
-    scale,
-    t_min,
-    t_max,
-    cable_base,
-    num_bases,
-    q_of,
-    cols_of,
-    Rs,
-    tol,
-    modes,
-    ranks_forced,
-    out,
-    route,
-):
-    """The margins of one pose into ``out`` (modes,) and their routes into ``route``. (A function
-    of its own, so that numba allocates its work arrays per pose, never shared between threads.)"""
+def _pose_margins(W_all_p, C_p, d_p, consts, tol, modes, ranks_forced, out, route):
+    """The margins of one pose into ``out`` (modes,) and their routes into ``route``; ``consts``
+    are the robot's arrays (`_MarginConstants.arrays`). (A function of its own, so that numba
+    allocates its work arrays per pose, never shared between threads.)"""
+    row_base, row_slip, scale, t_min, t_max, cable_base, q_of, cols_of, Rs = consts
+    num_bases = q_of.shape[0]
     n, q = W_all_p.shape
     K = row_base.shape[0]
     k = q - n
@@ -1192,29 +1171,8 @@ def _pose_margins(
 def _margins_range(lo, hi, W_all, C_all, d_all, consts, tol, modes, ranks_forced, out, route):
     """The margins of poses ``lo:hi`` into ``out`` and ``route``, one after the other. ``consts``
     are the robot's arrays (`_MarginConstants.arrays`)."""
-    row_base, row_slip, scale, t_min, t_max, cable_base, q_of, cols_of, Rs = consts
-    num_bases = q_of.shape[0]
     for p in range(lo, hi):
-        _pose_margins(
-            W_all[p],
-            C_all[p],
-            d_all[p],
-            row_base,
-            row_slip,
-            scale,
-            t_min,
-            t_max,
-            cable_base,
-            num_bases,
-            q_of,
-            cols_of,
-            Rs,
-            tol,
-            modes,
-            ranks_forced,
-            out[p],
-            route[p],
-        )
+        _pose_margins(W_all[p], C_all[p], d_all[p], consts, tol, modes, ranks_forced, out[p], route[p])
 
 
 _SERIAL_CHUNK = 16

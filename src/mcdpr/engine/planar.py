@@ -320,6 +320,25 @@ def _walk_margin(sx, sy, m, edx, edy, enx, eny, eok, key, order, spare, runs, re
 
 
 @numba.njit(inline="always", **_JIT)
+def _add_zonotope_support(ex, ey, cx, cy, gx, gy, s, k, hp, hm, width):
+    """Add to ``hp``, ``hm`` and ``width`` the support values ``h(±e)`` and the width across ``e``
+    of the zonotope with lowest vertex ``(cx, cy)`` and the ``k`` generators ``gx[s], gy[s]`` (all in
+    the upper half-plane): ``h(±e) = ±e · c + Σ_g max(0, ±e · g)``, width ``Σ_g |e · g|``."""
+    c = ex * cx + ey * cy
+    hp += c
+    hm -= c
+    for i in range(k):
+        v = ex * gx[s, i] + ey * gy[s, i]
+        if v > 0.0:
+            hp += v
+            width += v
+        else:
+            hm -= v
+            width -= v
+    return hp, hm, width
+
+
+@numba.njit(inline="always", **_JIT)
 def _zonotope_margin(sl, corner, count, gx, gy, gn, gok, z_hp, z_hm, z_w, required, tol):
     """`_direct_margin` for a sum of zonotopes (A_1), from their generators. With every generator
     in the upper half-plane and ``c_j`` the lowest vertex of ``Z_j``, the support value in a
@@ -349,17 +368,9 @@ def _zonotope_margin(sl, corner, count, gx, gy, gn, gok, z_hp, z_hm, z_w, requir
                 if jj == jj0:
                     continue
                 s = sl[jj]
-                c = ex * corner[s, 0] + ey * corner[s, 1]
-                hp += c
-                hm -= c
-                for i in range(count[s]):
-                    v = ex * gx[s, i] + ey * gy[s, i]
-                    if v > 0.0:
-                        hp += v
-                        width += v
-                    else:
-                        hm -= v
-                        width -= v
+                hp, hm, width = _add_zonotope_support(
+                    ex, ey, corner[s, 0], corner[s, 1], gx, gy, s, count[s], hp, hm, width
+                )
             if not have_dir:
                 have_dir = True
                 e0x, e0y = ex, ey
@@ -451,43 +462,19 @@ def _direct_margin(polys, nv, required, tol):
 
 
 @numba.njit(inline="always", **_JIT)
-def _slot_zonotope(
-    s,
-    px,
-    py,
-    exit_tol,
-    exits,
-    t_min,
-    t_max,
-    cable_start,
-    mobile,
-    slot_base,
-    slot_shift,
-    slot_point,
-    slot_axis,
-    slot_offset,
-    tol,
-    corner,
-    gx,
-    gy,
-    gn,
-    gkey,
-    gok,
-    count,
-    z_hp,
-    z_hm,
-    z_w,
-    s_ok,
-    s_clipped,
-):
+def _slot_zonotope(s, px, py, exit_tol, tol, geometry, tables):
     """Stage 1 for slot ``s`` (a base at one of its offsets) at the pose ``(px, py)``: the zonotope
     ``Z_j = W_j([t_min, t_max])`` (its lowest vertex and its generators ``(t_max − t_min) u``
     turned into the upper half-plane, sorted by angle, with unit normals), its own terms of the
     support values in its cables' normals, whether the pose is on an exit point, and whether a
     tipping line of the base cuts ``Z_j``.
 
-    The slot tables written are ``corner`` … ``count`` (the zonotope), ``z_hp``, ``z_hm``, ``z_w``
-    (its own support values and widths in its cables' normals), ``s_ok`` and ``s_clipped``."""
+    ``geometry`` holds the robot's and the slots' arrays (``exits`` … ``slot_offset``, as
+    `_margins_block` takes them); ``tables`` the slot tables written: ``corner`` … ``count`` (the
+    zonotope), ``z_hp``, ``z_hm``, ``z_w`` (its own support values and widths in its cables'
+    normals), ``s_ok`` and ``s_clipped``."""
+    exits, t_min, t_max, cable_start, mobile, slot_base, slot_shift, slot_point, slot_axis, slot_offset = geometry
+    corner, gx, gy, gn, gkey, gok, count, z_hp, z_hm, z_w, s_ok, s_clipped = tables
     j = slot_base[s]
     shift = slot_shift[s]
     cx = 0.0
@@ -539,18 +526,7 @@ def _slot_zonotope(
     for i0 in range(k):
         ex = gn[s, i0, 0]
         ey = gn[s, i0, 1]
-        c = ex * cx + ey * cy
-        hp = c
-        hm = -c
-        width = 0.0
-        for i in range(k):
-            v = ex * gx[s, i] + ey * gy[s, i]
-            if v > 0.0:
-                hp += v
-                width += v
-            else:
-                hm -= v
-                width -= v
+        hp, hm, width = _add_zonotope_support(ex, ey, cx, cy, gx, gy, s, k, 0.0, 0.0, 0.0)
         z_hp[s, i0] = hp
         z_hm[s, i0] = hm
         z_w[s, i0] = width
@@ -640,6 +616,8 @@ def _margins_block(
     stamp = np.full(S, -1, dtype=np.int64)
     pstamp = np.full(S, -1, dtype=np.int64)
     scratch = np.empty((max_vertices, 2))
+    geometry = (exits, t_min, t_max, cable_start, mobile, slot_base, slot_shift, slot_point, slot_axis, slot_offset)
+    tables = (corner, gx, gy, gn, gkey, gok, count, z_hp, z_hm, z_w, s_ok, s_clipped)
     # Per placement (stage 2).
     sl = np.empty(p, dtype=np.int64)
     ident = np.arange(p)
@@ -670,35 +648,7 @@ def _margins_block(
                 sl[j] = s
                 if stamp[s] != q:
                     stamp[s] = q
-                    _slot_zonotope(
-                        s,
-                        px,
-                        py,
-                        exit_tol,
-                        exits,
-                        t_min,
-                        t_max,
-                        cable_start,
-                        mobile,
-                        slot_base,
-                        slot_shift,
-                        slot_point,
-                        slot_axis,
-                        slot_offset,
-                        tol,
-                        corner,
-                        gx,
-                        gy,
-                        gn,
-                        gkey,
-                        gok,
-                        count,
-                        z_hp,
-                        z_hm,
-                        z_w,
-                        s_ok,
-                        s_clipped,
-                    )
+                    _slot_zonotope(s, px, py, exit_tol, tol, geometry, tables)
                 ok = ok and s_ok[s]
                 clipped = clipped or s_clipped[s]
             defined[q, kp] = ok
