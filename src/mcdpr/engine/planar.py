@@ -813,8 +813,9 @@ def placement_margins(
     slot_base = np.array(slot_base, dtype=np.int64)
     slot_shift = np.array(slot_shift, dtype=np.float64)
     # Each slot's two tipping rows, translated with its base (offsets by the one weight-moment rule).
-    step = np.zeros((2 * len(slot_base), 2))
-    step[:, 0] = np.repeat(slot_shift, 2)
+    step = np.zeros((len(slot_base), 2))
+    step[:, 0] = slot_shift
+    step = np.repeat(step, 2, axis=0)
     # (A fixed base's slot holds some other row, never read: the kernel skips fixed bases.)
     if len(packed.rows.offset):
         moved = packed.rows.select(packed.row_of[slot_base].reshape(-1)).translated(step)

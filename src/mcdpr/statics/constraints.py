@@ -236,7 +236,8 @@ def base_rows(robot: Robot, *, tipping: bool = True, friction: bool = True) -> B
                 constant = np.zeros(n)
                 if n > dim:  # the moment components: one (planar body, about z) or three
                     constant[dim:] = -axis[2] if n == 3 else -axis
-                add(j, "tipping", f"tipping {base.name} {where}", constant, axis, _embed(c), 0.0)  # offset below
+                offset = -weight_moment(robot, base, c, axis)
+                add(j, "tipping", f"tipping {base.name} {where}", constant, axis, _embed(c), offset)
         if friction and base.friction is not None:
             faces, factor = _slip_faces(base)
             mu = base.friction * factor
@@ -258,18 +259,14 @@ def base_rows(robot: Robot, *, tipping: bool = True, friction: bool = True) -> B
     K = len(kinds)
     center = np.array(centers, dtype=float).reshape(K, 3)
     weight = np.array(weights, dtype=float).reshape(K, 3)
-    axis = np.array(axes, dtype=float).reshape(K, 3)
-    point = np.array(points, dtype=float).reshape(K, 3)
-    tipping_row = np.array([k == "tipping" for k in kinds], dtype=bool)
-    offset = np.where(tipping_row, -_weight_moments(center, point, axis, weight), np.array(offsets, dtype=float))
     return BaseRows(
         np.array(base_of, dtype=np.intp),
         tuple(kinds),
         tuple(labels),
         np.array(constants, dtype=float).reshape(K, n),
-        axis,
-        point,
-        offset.reshape(K),
+        np.array(axes, dtype=float).reshape(K, 3),
+        np.array(points, dtype=float).reshape(K, 3),
+        np.array(offsets, dtype=float).reshape(K),
         center,
         weight,
     )
