@@ -270,6 +270,9 @@ def parse_args(argv=None):
     parser.add_argument(
         "--rounds", type=int, default=3, help="with --against: alternating runs of each tree (default 3)"
     )
+    parser.add_argument(
+        "--cpu", action="store_true", help="with --against: CPU time of one thread instead of wall time on every core"
+    )
     return parser.parse_args(argv)
 
 
@@ -291,15 +294,16 @@ AGAINST_SNIPPET = """
 import sys, time
 import numpy as np
 import mcdpr
-robot_file, poses_file, out_file, repeat = sys.argv[1:5]
+robot_file, poses_file, out_file, repeat, clock = sys.argv[1:6]
+clock = time.process_time if clock == "cpu" else time.perf_counter
 robot = mcdpr.load_robot(robot_file)
 poses = np.load(poses_file)
 mcdpr.evaluate(robot, poses[:10])  # compile or load numba's cache
 best = float("inf")
 for _ in range(int(repeat)):
-    t = time.perf_counter()
+    t = clock()
     ev = mcdpr.evaluate(robot, poses)
-    best = min(best, time.perf_counter() - t)
+    best = min(best, clock() - t)
 np.save(out_file, np.stack([ev.margin, ev.cable_margin]))
 print(mcdpr.__file__, best)
 """
@@ -309,11 +313,12 @@ def git(*args, cwd=ROOT):
     return subprocess.run(["git", *args], cwd=cwd, capture_output=True, text=True, check=True).stdout.strip()
 
 
-def compare_against(ref, *, n, repeat, rounds, robot_file=ROBOT_FILE):
+def compare_against(ref, *, n, repeat, rounds, cpu=False, robot_file=ROBOT_FILE):
     """Time ``mcdpr.evaluate`` on the same ``n`` poses in this tree and in a temporary git worktree
     of ``ref``, each in its own process (its own numba cache), alternating ``rounds`` times; the
-    best time of each side. Returns a dict with both rates, their ratio and the largest difference
-    of the margins."""
+    best time of each side: wall time, or with ``cpu`` the CPU time of one thread (numba limited to
+    one thread), which another job on the machine disturbs much less. Returns a dict with both
+    rates, their ratio and the largest difference of the margins."""
     commit = git("rev-parse", "--verify", f"{ref}^{{commit}}")
     here = git("rev-parse", "HEAD")
     dirty = bool(git("status", "--porcelain", "--untracked-files=no"))
@@ -335,8 +340,11 @@ def compare_against(ref, *, n, repeat, rounds, robot_file=ROBOT_FILE):
             for _ in range(rounds):
                 for side, src in sides.items():
                     env = dict(os.environ, PYTHONPATH=str(src))
+                    if cpu:
+                        env["NUMBA_NUM_THREADS"] = "1"
+                    clock = "cpu" if cpu else "wall"
                     where, seconds = run_python(
-                        AGAINST_SNIPPET, robot_file, tmp / "poses.npy", tmp / f"{side}.npy", repeat, env=env
+                        AGAINST_SNIPPET, robot_file, tmp / "poses.npy", tmp / f"{side}.npy", repeat, clock, env=env
                     )
                     if not where.startswith(str(src)):
                         raise SystemExit(f"--against: the {side} process imported mcdpr from {where}, not {src}")
@@ -356,6 +364,7 @@ def compare_against(ref, *, n, repeat, rounds, robot_file=ROBOT_FILE):
         "n": n,
         "repeat": repeat,
         "rounds": rounds,
+        "cpu": cpu,
         "rate_ref": n / best["ref"],
         "rate_this": n / best["this"],
         "ratio": best["ref"] / best["this"],
@@ -367,11 +376,14 @@ def compare_against(ref, *, n, repeat, rounds, robot_file=ROBOT_FILE):
 
 def render_against(r) -> str:
     tree = f"`{r['here'][:10]}`" + (" with uncommitted changes" if r["dirty"] else "")
+    timed = "CPU time of one thread (numba on one thread)" if r["cpu"] else "wall time, numba on every core"
     return (
-        f"Measured by `.venv/bin/python benchmarks/bench_engine.py --against {r['ref']}` on "
+        f"Measured by `.venv/bin/python benchmarks/bench_engine.py --against {r['ref']}"
+        f"{' --cpu' if r['cpu'] else ''}` on "
         f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}: `mcdpr.evaluate` of the bundled four-cable robot "
         f"on the same {r['n']:,} random poses, in {tree} and in a temporary git worktree of `{r['ref']}` "
-        f"(`{r['commit'][:10]}`), each in its own process, {r['rounds']} alternating rounds of best-of-{r['repeat']}. "
+        f"(`{r['commit'][:10]}`), each in its own process, {r['rounds']} alternating rounds of best-of-{r['repeat']}, "
+        f"{timed}. "
         f"Load average (1 min) {r['load'][0]:.2f} before, {r['load'][1]:.2f} after, on {os.cpu_count()} cores "
         "shared with other jobs.\n\n"
         "| tree | poses/s |\n|---|---:|\n"
@@ -398,7 +410,8 @@ def main(argv=None):
     args = parse_args(argv)
     if args.against:
         n = args.n or (200_000 if args.quick else 1_000_000)
-        r = compare_against(args.against, n=n, repeat=args.repeat or (3 if args.quick else 5), rounds=args.rounds)
+        repeat = args.repeat or (3 if args.quick else 5)
+        r = compare_against(args.against, n=n, repeat=repeat, rounds=args.rounds, cpu=args.cpu)
         text = render_against(r)
         print(text)
         if args.write:

@@ -67,7 +67,8 @@ def test_every_benchmark_that_writes_files_has_a_write_option(path):
 def test_bench_engine_against_parses_and_writes_its_own_section(tmp_path):
     bench = load("bench_engine")
     args = bench.parse_args(["--against", "HEAD~1"])
-    assert args.against == "HEAD~1" and args.write is False
+    assert args.against == "HEAD~1" and args.write is False and args.cpu is False
+    assert bench.parse_args(["--against", "HEAD~1", "--cpu"]).cpu is True
     doc = tmp_path / "performance.md"
     doc.write_text("# Performance\n\n<!-- bench:start -->\nold engine\n<!-- bench:end -->\n")
     bench.write_against(doc, "first")
