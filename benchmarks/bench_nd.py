@@ -15,8 +15,10 @@ within ±0.15 rad):
 - ours, everything: `margins_nd` of the robot (A_1, A_2 and, with friction, the set without slip).
 
 It checks that both A_1 margins agree, counts the routes the poses took (random poses and a grid
-at zero orientation, where symmetric poses make degenerate tension spaces likelier), and times
-each single-pose call to show that no pose takes a route slower than pycapacity's.
+at zero orientation, where symmetric poses make degenerate tension spaces likelier), and, for
+every robot file among the bundled examples (planar ones too), times one-pose calls of
+`mcdpr.engine.margins` (best of 3 per pose) beside pycapacity's on the same W and tension box, to
+show that no pose takes a route slower than pycapacity's (and the first call of a fresh process).
 Plain runs print; ``--write`` also rewrites the section of docs/performance.md between the
 ``bench-nd`` markers.
 """
@@ -82,8 +84,9 @@ def any_poses(robot, n, rng):
 
 def one_pose_times(robot, poses, repeats):
     """For each pose, the best of ``repeats`` wall times of one `mcdpr.engine.margins` call with
-    that pose alone, next to pycapacity's per pose on the same scaled W and tension box; and the
-    routes the single calls took."""
+    that pose alone, next to pycapacity's per pose on the same scaled W and tension box; the routes
+    the single calls took, and the largest difference of the A_1 margins (relative to the force
+    scale)."""
     from pycapacity.algorithms import hyper_plane_shift_method
 
     from mcdpr import engine
@@ -92,7 +95,7 @@ def one_pose_times(robot, poses, repeats):
     t_min, t_max = robot.tension_limits
     R = robot.required_wrench_set * S
     Ws = [S[:, None] * W for W in wrench_matrix_nd(robot, poses)]
-    ours, theirs, routes = [], [], {}
+    ours, theirs, routes, diff = [], [], {}, 0.0
     for p, W in zip(poses, Ws, strict=True):
         best_ours = best_theirs = np.inf
         for _ in range(repeats):
@@ -101,13 +104,14 @@ def one_pose_times(robot, poses, repeats):
             best_ours = min(best_ours, time.perf_counter() - start)
             start = time.perf_counter()
             H, d = hyper_plane_shift_method(W, t_min, t_max)
-            float(np.min(np.ravel(d)[None, :] - R @ np.asarray(H).T))
+            theirs_margin = float(np.min(np.ravel(d)[None, :] - R @ np.asarray(H).T))
             best_theirs = min(best_theirs, time.perf_counter() - start)
+        diff = max(diff, abs(float(result.cable_margin[0]) - theirs_margin) / robot.force_scale)
         ours.append(best_ours)
         theirs.append(best_theirs)
         for k, v in result.routes.items():
             routes[k] = routes.get(k, 0) + v
-    return np.array(ours), np.array(theirs), routes
+    return np.array(ours), np.array(theirs), routes, diff
 
 
 FIRST_CALL = """
@@ -227,13 +231,13 @@ def main(argv=None):
         from mcdpr import engine
 
         engine.margins(robot, P[:2])  # compile (or load from numba's cache)
-        ours, theirs, routes = one_pose_times(robot, P, 3)
+        ours, theirs, routes, diff = one_pose_times(robot, P, 3)
         cold_ours, cold_theirs = first_calls(path, P[0])
         shown = ", ".join(f"{k} {v:,}" for k, v in routes.items())
         single_lines.append(
             f"| `{name}` | {robot.pose_dim} | {len(P):,} | {shown} | {np.median(ours) * 1e3:.3f} | "
             f"**{ours.max() * 1e3:.2f}** | {np.median(theirs) * 1e3:.2f} | {theirs.min() * 1e3:.2f} | "
-            f"{cold_ours * 1e3:.1f} | {cold_theirs * 1e3:.1f} |"
+            f"{cold_ours * 1e3:.1f} | {cold_theirs * 1e3:.1f} | {diff:.1e} |"
         )
         print(single_lines[-1], flush=True)
     load_after = load()
@@ -269,8 +273,9 @@ def main(argv=None):
     ]
     single_table = [
         "| robot | pose dim | poses | routes of the one-pose calls | ours, median ms | **ours, slowest ms** | "
-        "pycapacity, median ms | pycapacity, fastest ms | ours, first call ms | pycapacity, first call ms |",
-        "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|",
+        "pycapacity, median ms | pycapacity, fastest ms | ours, first call ms | pycapacity, first call ms | "
+        "A_1 margins differ by (relative) |",
+        "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|",
         *single_lines,
     ]
     text = "\n".join([header, "", *table, "", *routes_table, "", *single_table])
