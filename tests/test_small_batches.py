@@ -47,3 +47,21 @@ def test_planar_one_pose_calls_equal_the_parallel_batch():
     for k in some:
         m, c, d = planar.margins(robot, P[k : k + 1])
         assert d[0] and m[0] == margin[k] and c[0] == cable_margin[k]
+
+
+def test_the_per_robot_cache_never_serves_another_robots_constants():
+    from mcdpr.engine.cache import _CACHE, per_robot
+
+    class Thing:
+        def __init__(self, value):
+            self.value = value
+
+    ids = set()
+    for value in range(200):  # freed objects' ids are reused: the cache must notice
+        thing = Thing(value)
+        ids.add(id(thing))
+        assert per_robot(thing, "test", lambda t: t.value) == value
+        assert per_robot(thing, "test", lambda t: -1) == value  # built once
+        del thing
+    assert len(ids) < 200  # some id was reused, so the check above meant something
+    assert not [key for key in _CACHE if key[1] == "test"]  # entries go with their objects
