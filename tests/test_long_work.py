@@ -110,7 +110,8 @@ def test_compiling_message_when_the_cache_is_cold(capsys, monkeypatch):
 def test_cache_is_warm_after_a_run(four_cables):
     from mcdpr.engine.cache import needs_compiling
 
-    mcdpr.evaluate(four_cables, [[1.0, 0.5]])
+    mcdpr.evaluate(four_cables, [[1.0, 0.5]])  # one pose: the serial kernel
+    mcdpr.evaluate(four_cables, [[1.0, 0.5]] * 3000)  # more than one block: the parallel kernel
     assert needs_compiling("planar") is False
 
 
