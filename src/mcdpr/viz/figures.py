@@ -46,6 +46,42 @@ def _grid(count: int, *, max_cols: int = 3, width=4.2, height=3.9, span_last: bo
     return fig, axes
 
 
+WIDE_ROBOT = 2.5
+"""A robot whose side view is wider than this (width / height) gets the whole top row of `figure_aws`."""
+
+
+def _side_view_aspect(robot: Robot, pose) -> float:
+    """Width over height of the robot's side view at ``pose`` (contacts, exit points, centres of
+    gravity, bodies, obstacles and the pose)."""
+    points = [np.asarray(pose, float)[None, :2], robot.exit_points[:, :2]]
+    for base in robot.bases:
+        points += [base.contacts[:, :2], base.center_of_mass[None, :2]]
+        if base.body is not None and base.body.vertices is not None:
+            points.append(base.body.vertices)
+    points += [o.vertices for o in robot.obstacles if o.vertices is not None]
+    span = np.ptp(np.vstack(points), axis=0)
+    return float(span[0] / max(span[1], 0.12))
+
+
+def _grid_robot_on_top(count: int, aspect: float, *, max_cols: int = 3, width=4.2, height=3.9):
+    """`_grid` for a wide robot: the first panel (the side view) across the whole top row, as tall
+    as its ``aspect`` needs; the other ``count - 1`` panels below in rows of at most ``max_cols``
+    (two up to four panels), the last one taking the empty cells of its row."""
+    import matplotlib.pyplot as plt
+
+    rest = count - 1
+    ncols = 2 if rest <= 4 else max_cols  # two bases: their tension spaces, then A_1, A_2 across
+    nrows = -(-rest // ncols)
+    top = min(max(width * ncols / aspect + 0.9, 2.4), height)  # the plot's height plus its labels
+    fig = plt.figure(figsize=(width * ncols, top + height * nrows))
+    grid = fig.add_gridspec(nrows + 1, ncols, height_ratios=[top] + [height] * nrows)
+    axes = [fig.add_subplot(grid[0, :])]
+    axes += [fig.add_subplot(grid[1 + k // ncols, k % ncols]) for k in range(rest - 1)]
+    last = rest - 1
+    axes.append(fig.add_subplot(grid[1 + last // ncols, last % ncols : ncols]))
+    return fig, axes
+
+
 def _tension_panels(robot: Robot, pose, axes):
     """Each base's tension space: the box T_1,j (black), T_2,j (green) and its tipping lines (red)."""
     boxes = tension_spaces(robot, pose, tipping=False)
@@ -97,13 +133,18 @@ def _planes_legend(ax):
 def figure_aws(robot: Robot, pose, *, method="hsm", note: str | None = None, alarm: bool = False):
     """The robot at ``pose``, every base's tension space (bases with ≤ 2 cables), A_1 and A_2.
 
-    The panels fill rows of at most three, so that one to six bases stay readable. ``note``: the
+    The panels fill rows of at most three, so that one to six bases stay readable; the side view of
+    a robot wider than `WIDE_ROBOT` times its height takes the whole top row. ``note``: the
     figure's title (``mcdpr aws`` gives the pose's class and, when a geometric condition makes it
     unusable, why), red when ``alarm``.
     """
     drawable = all(len(b.cables) <= 2 for b in robot.bases)
     count = 2 + (len(robot.bases) if drawable else 0)
-    fig, axes = _grid(count, span_last=True)
+    aspect = _side_view_aspect(robot, pose)
+    if aspect > WIDE_ROBOT:  # a wide robot (a 6 m span, 1.5 m masts) would be a strip in one cell
+        fig, axes = _grid_robot_on_top(count, aspect)
+    else:
+        fig, axes = _grid(count, span_last=True)
     plots.plot_robot(robot, pose, ax=axes[0])
     axes[0].set_title(plain_text(robot.name), fontsize=9)
     if drawable:
