@@ -32,7 +32,11 @@ def test_aws_panels_fill_rows_of_at_most_three(n):
     try:
         assert len(fig.axes) == n + 2
         grid = fig.axes[0].get_subplotspec().get_gridspec()
-        assert grid.ncols <= 3 and grid.nrows == -(-(n + 2) // grid.ncols)
+        if figures._side_view_aspect(robot, [0.5 * n - 0.25, 0.6]) > figures.WIDE_ROBOT:
+            # a wide robot (six bases in a row): the side view on a row of its own, above the others
+            assert grid.ncols <= 3 and grid.nrows == 1 + -(-(n + 1) // grid.ncols)
+        else:
+            assert grid.ncols <= 3 and grid.nrows == -(-(n + 2) // grid.ncols)
         width, height = fig.get_size_inches()
         assert width <= 3 * 4.2 + 1e-9 and height <= 4 * 3.9 + 1e-9
     finally:
