@@ -83,8 +83,12 @@ def test_hyperplane_labels_do_not_overlap_and_the_wrench_panel_takes_the_last_ro
             for b in boxes[i + 1 :]:
                 assert not a.overlaps(b)
         spec = ax.get_subplotspec()
-        cols = spec.colspan  # n + 2 = 5 or 8 panels in rows of three: the last one takes two cells
-        assert (cols.start, cols.stop) == (1, 3) == (1, spec.get_gridspec().ncols)
+        cols = spec.colspan
+        if figures._side_view_aspect(robot, [1.0, 0.5]) > figures.WIDE_ROBOT:
+            # six bases 6 m wide: the side view on the top row, then 7 panels in rows of three
+            assert (cols.start, cols.stop) == (0, 3) == (0, spec.get_gridspec().ncols)
+        else:  # n + 2 = 5 panels in rows of three: the last one takes two cells
+            assert (cols.start, cols.stop) == (1, 3) == (1, spec.get_gridspec().ncols)
     finally:
         plt.close(fig)
 

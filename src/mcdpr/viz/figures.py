@@ -149,8 +149,9 @@ def figure_aws(robot: Robot, pose, *, method="hsm", note: str | None = None, ala
     axes[0].set_title(plain_text(robot.name), fontsize=9)
     if drawable:
         _tension_panels(robot, pose, axes[1:-1])
+    rect = (0, 0, 1, 0.94 if note else 1)
     _aws_panel(robot, pose, axes[-1], method=method, with_planes=True)
-    fig.tight_layout(h_pad=3.0, rect=(0, 0, 1, 0.94 if note else 1))
+    fig.tight_layout(h_pad=3.0, rect=rect)
     _note(fig, note, alarm)
     return fig
 

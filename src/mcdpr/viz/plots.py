@@ -326,6 +326,7 @@ def plot_hyperplanes(planes: Hyperplanes, *, ax=None, extent=None, tipping_color
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     renderer = ax.figure.canvas.get_renderer()
+    ax.apply_aspect()  # the axes' drawn box (equal axes shrink it), where the labels' boxes are measured
     placed = []  # display boxes of the labels drawn so far
     for n, d, kind, label in zip(planes.normals, planes.offsets, planes.kind, planes.labels, strict=True):
         if kind == "auxiliary" or not np.isfinite(d):
