@@ -1,19 +1,26 @@
 """Mutation check: does the test suite catch deliberate bugs? (opt-in; docs/reliability.md)
 
     .venv/bin/python tests/mutations/run.py                 # every mutant of mutants.toml
+    .venv/bin/python tests/mutations/run.py --lock /work/suite.lock   # each mutant under a lock
     .venv/bin/python tests/mutations/run.py --only swap-contacts drop-pyramid-factor
     .venv/bin/python tests/mutations/run.py --list          # names and files, nothing run
     .venv/bin/python tests/mutations/run.py --check         # only: does every snippet match once?
 
 For each mutant of ``tests/mutations/mutants.toml``, one at a time: copy the tree (the files git
 tracks or would track, as they are in this checkout, uncommitted edits included) into a temporary
-directory, apply the mutant's one search/replace there, and run the suite in the copy with
-``pytest -x -p no:cacheprovider`` (the mutant's ``first`` files, then ``tests`` and ``src/mcdpr``),
-with the copy's ``src`` first on ``PYTHONPATH``. The mutant is *killed* when pytest reports a
-failure (exit code 1), *survived* when the suite passes, and an *error* when its snippet does not
-occur exactly once in the file, when pytest ends otherwise (collection error, usage error, no
-tests) or on the timeout. Your own checkout is never modified; the copies are deleted afterwards
-(``--keep`` keeps the last one).
+directory, apply the mutant's one search/replace there, and run pytest in the copy with
+``-x -p no:cacheprovider`` and the copy's ``src`` first on ``PYTHONPATH``, in two stages:
+
+1. the mutant's ``first`` test files (the tests of the code it breaks);
+2. only if they all pass: the rest of the suite (``tests`` and ``src/mcdpr``, the doctests).
+
+The mutant is *killed* when pytest reports a failure (exit code 1) in either stage, *survived*
+when the whole suite passes, and an *error* when its snippet does not occur exactly once in the
+file, when pytest ends otherwise (collection error, usage error, no tests) or on the timeout.
+``--full`` skips stage 1 (the whole suite at once, as the default suite runs). Your own checkout
+is never modified; the copies are deleted afterwards (``--keep`` keeps the last one).
+``--lock PATH`` holds an exclusive ``flock`` on PATH while each mutant runs (not between
+mutants), so that the run shares a machine with other full-suite runs one at a time.
 
 numba's compiled kernels are cached in one directory shared by the mutants of a run (each copy is
 made at the same path, so unmutated kernels compile once per run). numba checks only the stamp of
@@ -28,6 +35,8 @@ Exit code 0 when every mutant was killed, 1 otherwise. ``--json PATH`` writes th
 from __future__ import annotations
 
 import argparse
+import contextlib
+import fcntl
 import json
 import os
 import re
@@ -60,6 +69,7 @@ class Result:
     file: str
     outcome: str  # "killed", "survived" or "error"
     seconds: float
+    stage: str = ""  # "first" (the mutant's own test files) or "suite" (the whole suite)
     detail: str = ""
     first_failure: str = ""
     command: list[str] = field(default_factory=list)
@@ -132,10 +142,15 @@ def apply(mutant: Mutant, tree: Path) -> None:
     path.write_text(text.replace(mutant.search, mutant.replace), encoding="utf-8")
 
 
-def pytest_command(mutant: Mutant) -> list[str]:
-    """pytest in the copy: stop at the first failure, no cache, the hint files first."""
+def pytest_commands(mutant: Mutant, *, full: bool = False) -> list[tuple[str, list[str]]]:
+    """The stages of pytest in the copy: the mutant's ``first`` files, then the rest of the suite
+    (the whole suite at once with ``full`` or without ``first``). Each stops at its first failure."""
+    base = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider"]
     first = [f for f in mutant.first if f not in ("tests", "src/mcdpr")]
-    return [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *first, "tests", "src/mcdpr"]
+    if full or not first:
+        return [("suite", [*base, *first, "tests", "src/mcdpr"])]
+    rest = [*base, *(f"--ignore={f}" for f in first), "tests", "src/mcdpr"]
+    return [("first", [*base, *first]), ("suite", rest)]
 
 
 def environment(tree: Path, cache: Path) -> dict[str, str]:
@@ -150,8 +165,9 @@ def environment(tree: Path, cache: Path) -> dict[str, str]:
 _FAILED = re.compile(r"^(FAILED|ERROR) (\S+)", re.MULTILINE)
 
 
-def run_mutant(mutant: Mutant, work: Path, *, timeout: float, cache: Path) -> Result:
-    """Run the suite on a copy of the tree at ``work / "tree"`` with ``mutant`` applied."""
+def run_mutant(mutant: Mutant, work: Path, *, timeout: float, cache: Path, full: bool = False) -> Result:
+    """Run the stages of `pytest_commands` on a copy of the tree at ``work / "tree"`` with
+    ``mutant`` applied; stop at the first stage that fails."""
     start = time.perf_counter()
     problem = snippet_problem(mutant)
     if problem:
@@ -159,7 +175,6 @@ def run_mutant(mutant: Mutant, work: Path, *, timeout: float, cache: Path) -> Re
     tree = work / "tree"
     shutil.rmtree(tree, ignore_errors=True)
     tree.mkdir(parents=True)
-    command = pytest_command(mutant)
     copy_tree(tree)
     apply(mutant, tree)
     env = environment(tree, cache)
@@ -174,19 +189,47 @@ def run_mutant(mutant: Mutant, work: Path, *, timeout: float, cache: Path) -> Re
         return Result(
             mutant.name, mutant.file, "error", time.perf_counter() - start, f"mcdpr imported from {where.stdout!r}"
         )
-    try:
-        proc = subprocess.run(command, cwd=tree, env=env, capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired:
-        return Result(mutant.name, mutant.file, "error", time.perf_counter() - start, f"timeout after {timeout:.0f} s")
-    seconds = time.perf_counter() - start
-    output = proc.stdout + proc.stderr
-    failure = _FAILED.search(output)
-    last = output.strip().splitlines()[-1] if output.strip() else ""
-    if proc.returncode == 1:
-        return Result(mutant.name, mutant.file, "killed", seconds, last, failure.group(2) if failure else "")
-    if proc.returncode == 0:
-        return Result(mutant.name, mutant.file, "survived", seconds, last)
-    return Result(mutant.name, mutant.file, "error", seconds, f"pytest exit code {proc.returncode}: {last}")
+    for stage, command in pytest_commands(mutant, full=full):
+        left = timeout - (time.perf_counter() - start)
+        try:
+            proc = subprocess.run(command, cwd=tree, env=env, capture_output=True, text=True, timeout=max(left, 1.0))
+        except subprocess.TimeoutExpired:
+            seconds = time.perf_counter() - start
+            return Result(mutant.name, mutant.file, "error", seconds, f"timeout after {timeout:.0f} s", stage=stage)
+        output = proc.stdout + proc.stderr
+        failure = _FAILED.search(output)
+        last = output.strip().splitlines()[-1] if output.strip() else ""
+        seconds = time.perf_counter() - start
+        if proc.returncode == 1:
+            return Result(
+                mutant.name, mutant.file, "killed", seconds, last, failure.group(2) if failure else "", command, stage
+            )
+        if proc.returncode != 0:
+            return Result(
+                mutant.name,
+                mutant.file,
+                "error",
+                seconds,
+                f"pytest exit code {proc.returncode}: {last}",
+                "",
+                command,
+                stage,
+            )
+    return Result(mutant.name, mutant.file, "survived", seconds, last, "", command, "suite")
+
+
+@contextlib.contextmanager
+def held(lock: Path | None):
+    """An exclusive ``flock`` on ``lock`` for the duration of the block (nothing without one)."""
+    if lock is None:
+        yield
+        return
+    with open(lock, "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
 
 
 def parse_args(argv=None):
@@ -196,6 +239,8 @@ def parse_args(argv=None):
     parser.add_argument("--check", action="store_true", help="check that every snippet matches once, run nothing")
     parser.add_argument("--timeout", type=float, default=3600.0, help="seconds per mutant (default 3600)")
     parser.add_argument("--keep", action="store_true", help="keep the last mutated copy")
+    parser.add_argument("--full", action="store_true", help="run the whole suite at once, not the first files first")
+    parser.add_argument("--lock", type=Path, help="hold an exclusive flock on this file while each mutant runs")
     parser.add_argument("--fresh-cache", action="store_true", help="a fresh numba cache for every mutant")
     parser.add_argument("--json", type=Path, help="write the results to this file")
     parser.add_argument(
@@ -231,13 +276,17 @@ def main(argv=None) -> int:
             print(f"[{i}/{len(mutants)}] {m.name} ({m.file}) ...", flush=True)
             shared = work / "numba-cache"
             fresh = work / f"numba-cache-{m.name}"
-            r = run_mutant(m, work, timeout=args.timeout, cache=fresh if args.fresh_cache else shared)
-            if r.outcome == "survived" and not args.fresh_cache:
-                print(f"  survived in {r.seconds:.0f} s; again with a fresh numba cache ...", flush=True)
-                r = run_mutant(m, work, timeout=args.timeout, cache=fresh)
+            with held(args.lock):
+                r = run_mutant(
+                    m, work, timeout=args.timeout, cache=fresh if args.fresh_cache else shared, full=args.full
+                )
+                if r.outcome == "survived" and not args.fresh_cache:
+                    print(f"  survived in {r.seconds:.0f} s; again with a fresh numba cache ...", flush=True)
+                    r = run_mutant(m, work, timeout=args.timeout, cache=fresh, full=args.full)
             shutil.rmtree(fresh, ignore_errors=True)
             results.append(r)
-            print(f"  {r.outcome} in {r.seconds:.0f} s  {r.first_failure or r.detail}", flush=True)
+            where = f" ({r.stage})" if r.stage else ""
+            print(f"  {r.outcome}{where} in {r.seconds:.0f} s  {r.first_failure or r.detail}", flush=True)
     finally:
         if args.workdir:
             pass
@@ -249,11 +298,11 @@ def main(argv=None) -> int:
     total = time.perf_counter() - t0
     killed = sum(r.outcome == "killed" for r in results)
     print()
-    print("| mutant | file | result | first failing test | time (s) |")
-    print("|---|---|---|---|---:|")
+    print("| mutant | file | result | stage | first failing test | time (s) |")
+    print("|---|---|---|---|---|---:|")
     for r in results:
-        shown = r.first_failure if r.outcome == "killed" else r.detail
-        print(f"| `{r.name}` | `{r.file}` | {r.outcome} | {shown} | {r.seconds:.0f} |")
+        shown = f"`{r.first_failure}`" if r.outcome == "killed" and r.first_failure else r.detail
+        print(f"| `{r.name}` | `{r.file}` | {r.outcome} | {r.stage} | {shown} | {r.seconds:.0f} |")
     print()
     print(f"killed {killed} of {len(results)} mutants in {total:.0f} s")
     if args.json:
