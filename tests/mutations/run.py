@@ -69,10 +69,10 @@ class Result:
     file: str
     outcome: str  # "killed", "survived" or "error"
     seconds: float
-    stage: str = ""  # "first" (the mutant's own test files) or "suite" (the whole suite)
     detail: str = ""
     first_failure: str = ""
     command: list[str] = field(default_factory=list)
+    stage: str = ""  # "first" (the mutant's own test files) or "suite" (the rest of the suite)
 
 
 def load_mutants(path: Path = MUTANTS) -> list[Mutant]:
