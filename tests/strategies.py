@@ -188,12 +188,16 @@ def _steadier(robot: Robot, factor: float) -> Robot:
     return replace(robot, bases=tuple(bases_))
 
 
-def _tension_samples(robot: Robot, P: np.ndarray, rng) -> tuple[np.ndarray, np.ndarray]:
-    """Tension vectors in the box (a third at its corners, the rest uniform) at every pose of
-    ``P``: whether they keep every base on its contacts, shape (N, k), and their forces (N, k, 2)."""
+def _tension_samples(robot: Robot, P: np.ndarray, rng, *, low: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Tension vectors in the box (a third at its corners, the rest uniform; with ``low`` a sixth
+    near the lower limits instead of uniform) at every pose of ``P``: whether they keep every base
+    on its contacts, shape (N, k), and their forces (N, k, 2)."""
     t_min, t_max = robot.tension_limits
     t = rng.uniform(t_min, t_max, size=(96, len(t_min)))
     t[:32] = np.where(rng.random((32, len(t_min))) < 0.5, t_min, t_max)
+    if low:  # light pulls: what keeps several bases down at once
+        share = 10.0 ** rng.uniform(-3.0, -0.5, size=(16, 1)) * rng.uniform(0.5, 1.0, size=(16, len(t_min)))
+        t[32:48] = t_min + share * (t_max - t_min)
     out = [_stable_and_wrenches(robot, p, t) for p in P]
     return np.array([s for s, _ in out]), np.array([f for _, f in out])
 
@@ -242,6 +246,78 @@ def _retargeted(robot: Robot, P: np.ndarray, wanted: str, rng) -> Robot | None:
     return robot.with_required_wrench_set(x[None, :])
 
 
+def _retargeted_symmetric(robot: Robot, P: np.ndarray, wanted: str, rng) -> tuple[Robot, np.ndarray] | None:
+    """A mirror-symmetric robot (`symmetric`) with R moved so that some pose may be of class
+    ``wanted``, and R still its own mirror image.
+
+    Tensions are drawn in the box (`_tension_samples`, light pulls included) at a few poses on the
+    axis ``x = 0`` and at the candidate poses ``P``. ``feasible``: at a pose where the forces of
+    tensions that keep every base on its contacts (points of ``A_2``) have horizontal components
+    of both signs, the segment between the leftmost and the rightmost crosses ``x = 0`` at a point
+    ``c`` of ``A_2`` (convex); R becomes its own shape (symmetric about ``x = 0``, shrunk) about
+    ``c``. ``tipping``: at a pose on the axis, where ``A_1`` is its own mirror image, R is
+    ``{x, mirrored x}`` for a force ``x`` of tensions that tip a base (in ``A_1``, often outside
+    ``A_2``), as in `_retargeted`; or, at any pose, the point on ``x = 0`` of the segment between
+    the leftmost and the rightmost such force (in ``A_1``, often outside ``A_2``). Bases are
+    made steadier first when no tensions keep them down (`_steadier` keeps the symmetry: mirrored
+    bases have the same mass). Returns the robot and the pose used (the caller adds poses near it
+    to the candidates), or None when nothing was found.
+    """
+    lo, hi = pose_box(robot)
+    axis = np.column_stack([np.zeros(8), rng.uniform(lo[1], hi[1], 8)])
+    axis = axis[[np.min(np.linalg.norm(robot.exit_points - p, axis=1)) > 1e-3 for p in axis]]
+    where = np.vstack([axis, P])
+    if len(where) == 0:
+        return None
+    stable, f = _tension_samples(robot, where, rng, low=True)
+    if not (stable.sum(axis=1) >= 2).any():
+        robot = _steadier(robot, 10.0 ** rng.uniform(1.0, 3.0))
+        stable, f = _tension_samples(robot, where, rng, low=True)
+    count = stable.sum(axis=1)
+    flip = np.array([-1.0, 1.0])
+    if wanted == "tipping":
+        on_axis = np.flatnonzero((count[: len(axis)] > 0) & (count[: len(axis)] < stable.shape[1]))
+        if len(on_axis) and rng.random() < 0.5:
+            k = int(rng.choice(on_axis))
+            unstable = f[k][~stable[k]]
+            far = unstable[np.argmax(np.linalg.norm(unstable - f[k][stable[k]].mean(axis=0), axis=1))]
+            x = far + rng.uniform(0.05, 0.25) * (f[k].mean(axis=0) - far)
+            return robot.with_required_wrench_set(np.array([x, x * flip])), where[k]
+        # Elsewhere: a point of A_1 on the axis x = 0 between two forces of tensions that tip a
+        # base (the crossing of the segment between the leftmost and the rightmost of them).
+        tipped = [
+            k
+            for k in range(len(where))
+            if count[k] < stable.shape[1] and f[k][~stable[k]][:, 0].min() <= 0.0 <= f[k][~stable[k]][:, 0].max()
+        ]
+        if not tipped:
+            return None
+        k = int(rng.choice(tipped))
+        unstable = f[k][~stable[k]]
+        a, b = unstable[np.argmin(unstable[:, 0])], unstable[np.argmax(unstable[:, 0])]
+        c = a if b[0] == a[0] else a + (b - a) * (-a[0] / (b[0] - a[0]))
+        c[0] = 0.0
+        return robot.with_required_wrench_set(c[None, :]), where[k]
+    crossing = [
+        k
+        for k in range(len(where))
+        if count[k] >= 2 and f[k][stable[k]][:, 0].min() <= 0.0 <= f[k][stable[k]][:, 0].max()
+    ]
+    if not crossing:
+        return None
+    k = int(rng.choice(crossing))
+    held = f[k][stable[k]]
+    a, b = held[np.argmin(held[:, 0])], held[np.argmax(held[:, 0])]
+    c = a if b[0] == a[0] else a + (b - a) * (-a[0] / (b[0] - a[0]))
+    c[0] = 0.0
+    R = robot.required_wrench_set
+    shape = R - R.mean(axis=0)  # R is symmetric: its mean is on the axis
+    radius = float(np.max(np.linalg.norm(shape, axis=1)))
+    spread = float(np.min(np.std(held, axis=0)))
+    s = min(0.1 * spread / radius, 1.0) if radius > 0 else 0.0
+    return robot.with_required_wrench_set(c + s * shape), where[k]
+
+
 @st.composite
 def balanced_poses(draw, robot: Robot, *, min_size: int = 1, max_size: int = 4, retarget: bool = True):
     """``(robot, poses)``: poses picked from `candidate_poses` so that each class of `CLASSES` is
@@ -253,7 +329,9 @@ def balanced_poses(draw, robot: Robot, *, min_size: int = 1, max_size: int = 4, 
     made mobile) so that the class exists; the returned robot is the one to check. Each pose's
     class is chosen first, then a candidate of that class (of a rarer class if there is none, or no
     pose). The choices use a generator seeded by hypothesis, whose own draws favour the first of
-    several choices. ``retarget=False`` keeps the robot as it is.
+    several choices. ``retarget=False`` keeps the robot as it is; ``retarget="symmetric"`` (for a
+    robot made by `symmetric`) moves R only in ways that keep it its own mirror image
+    (`_retargeted_symmetric`), and adds a few candidates near the pose it used.
     """
     import mcdpr
 
@@ -263,12 +341,22 @@ def balanced_poses(draw, robot: Robot, *, min_size: int = 1, max_size: int = 4, 
     if retarget:
         for wanted in ("feasible", "tipping"):
             if wanted not in labels and rng.random() < 0.9:
-                moved = _retargeted(robot, P, wanted, rng)
+                near = P[:0]
+                if retarget == "symmetric":
+                    found = _retargeted_symmetric(robot, P, wanted, rng)
+                    moved, axis_pose = found if found is not None else (None, None)
+                    if moved is not None:  # a few poses just off the pose used
+                        step = 10.0 ** rng.uniform(-4.0, -1.0, size=(4, 1))
+                        near = axis_pose + step * rng.uniform(-1.0, 1.0, size=(4, 2))
+                        near = near[[np.min(np.linalg.norm(robot.exit_points - p, axis=1)) > 1e-6 for p in near]]
+                else:
+                    moved = _retargeted(robot, P, wanted, rng)
                 if moved is None:
                     continue
-                moved_labels = mcdpr.evaluate(moved, P).status_labels
+                moved_P = np.vstack([P, near])
+                moved_labels = mcdpr.evaluate(moved, moved_P).status_labels
                 if set(moved_labels) >= {wanted, *labels}:
-                    robot, labels = moved, moved_labels
+                    robot, P, labels = moved, moved_P, moved_labels
     n = draw(st.integers(min_size, max_size))
     free = np.ones(len(P), dtype=bool)
     chosen = []

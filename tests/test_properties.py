@@ -242,8 +242,9 @@ def test_mirroring_mirrors_the_map(case):
 @budget(2.0)
 def test_a_symmetric_robot_has_a_symmetric_map(robot, data):
     robot = symmetric(robot)
-    # Poses balanced over the classes, the required set kept (moving it would break the symmetry).
-    _, P = data.draw(balanced_poses(robot, retarget=False))
+    # Poses balanced over the classes; the required set is moved only to sets that are their own
+    # mirror image (so the robot stays symmetric).
+    robot, P = data.draw(balanced_poses(robot, retarget="symmetric"))
     P = _off_emptiness_boundary(robot, P)
     a = mcdpr.evaluate(robot, P)
     b = mcdpr.evaluate(robot, P * [-1.0, 1.0])
