@@ -6,6 +6,11 @@ the independent LP oracle (`tests/lp_oracle_nd.py`) finds, by bisection on a com
 of every base's friction coefficient, the ``s*`` at which a pose turns from slipping to feasible.
 Just below and just above it (``s* (1 ∓ 3 %)``) the compiled status kernel, the default
 evaluation (the compiled margins route) and hyperplane shifting (below 6-D) must give the oracle's class.
+
+For the spatial kinds (a random 6-DoF pose almost never has slip deciding the class) the cases are
+constructed: the required wrench is ``W t`` for tensions ``t`` that keep every base from tipping
+(the mean of a few vertices of that polytope, found by the oracle's own LP rows), so the pose
+holds without slip and the class is decided by the friction coefficient alone.
 """
 
 from __future__ import annotations
@@ -14,14 +19,20 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from scipy.optimize import linprog
 
 import mcdpr
-from lp_oracle_nd import lp_feasible_nd, lp_status_nd
+from lp_oracle_nd import base_rows, geometry, lp_feasible_nd, lp_status_nd
 from mcdpr.engine.general import feasibility_status
 from random_robots_nd import random_poses_nd, random_robot_nd
 
 STEP = 0.03
 """Relative distance from the critical friction factor at which the classes are checked."""
+CONSTRUCTED = ("spatial_point", "rigid_body")
+"""The kinds whose cases are constructed (`_constructed_cases`) rather than searched (`_cases`)."""
+CLEAR = 1e-5
+"""A constructed case's required wrench is at least this far (times the force scale, along each
+axis) inside the set without slip."""
 
 
 def with_friction_factor(robot, s: float):
@@ -83,6 +94,53 @@ def _cases(kind, rng, wanted, max_robots=80):
     return out
 
 
+def _held_wrench(robot, pose, rng, draws: int = 6):
+    """A wrench the cables can apply at ``pose`` with no base tipping (slip not considered), or
+    None: ``W t`` for ``t`` the mean of ``draws`` vertices of the tension polytope (limits and the
+    oracle's tipping rows), each the optimum of the LP with a random cost."""
+    rows, W = geometry(robot, pose)
+    ineq = [r for j in range(len(robot.bases)) for r in base_rows(robot, pose, j, rows, tipping=True, friction=False)]
+    A_ub = np.array([r for r, _ in ineq]) if ineq else None
+    b_ub = np.array([b for _, b in ineq]) if ineq else None
+    bounds = [(r[1].t_min, r[1].t_max) for r in rows]
+    tensions = []
+    for _ in range(draws):
+        res = linprog(rng.normal(size=len(rows)), A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
+        if res.status != 0:
+            return None
+        tensions.append(res.x)
+    return W @ np.mean(tensions, axis=0)
+
+
+def _constructed_cases(kind, rng, wanted, max_robots=200, max_cables=8):
+    """``wanted`` (robot, pose, s*) where slip decides the class, built rather than searched: at a
+    random pose of a random robot with friction (at most ``max_cables`` cables, so that the null
+    space of W has at most 2 dimensions, the compiled route's case), R is set to a wrench held
+    without tipping (`_held_wrench`); `critical_factor` (the LP oracle) keeps the pose when some
+    friction factor in [1e-3, 1e3] makes it slip and a larger one holds it."""
+    out = []
+    for _ in range(max_robots):
+        robot = random_robot_nd(rng, kind)
+        if not robot.has_friction or robot.num_cables > max_cables:
+            continue
+        pose = random_poses_nd(rng, robot, 1)[0]
+        wrench = _held_wrench(robot, pose, rng)
+        if wrench is None:
+            continue
+        # Away from the boundary of the set without slip (where the routes may round either
+        # way): every wrench within CLEAR · force_scale along each axis is held there too.
+        step = CLEAR * robot.force_scale * np.vstack([np.eye(len(wrench)), -np.eye(len(wrench))])
+        if not all(lp_feasible_nd(robot, pose, w, tipping=True, friction=False) for w in wrench + step):
+            continue
+        robot = robot.with_required_wrench_set(wrench[None, :])
+        s = critical_factor(robot, pose)
+        if s is not None:
+            out.append((robot, pose, s))
+        if len(out) == wanted:
+            break
+    return out
+
+
 def _classes(robot, pose):
     P = pose[None, :]
     out = {
@@ -94,12 +152,12 @@ def _classes(robot, pose):
     return out
 
 
-# The 6-DoF rigid body is left out: its random robots gave no pose where slip decides the class within
-# the generator's budget (0 of 4 wanted on the final tree), so that case could not run.
-@pytest.mark.parametrize(("kind", "wanted"), [("planar_friction", 8), ("planar_body", 6), ("spatial_point", 8)])
+@pytest.mark.parametrize(
+    ("kind", "wanted"), [("planar_friction", 8), ("planar_body", 6), ("spatial_point", 8), ("rigid_body", 6)]
+)
 def test_classes_at_the_critical_friction_equal_the_lp(kind, wanted):
     rng = np.random.default_rng({"planar_friction": 31, "planar_body": 32, "spatial_point": 33, "rigid_body": 34}[kind])
-    cases = _cases(kind, rng, wanted)
+    cases = (_constructed_cases if kind in CONSTRUCTED else _cases)(kind, rng, wanted)
     assert len(cases) == wanted, f"only {len(cases)} poses where slip decides the class"
     for robot, pose, s in cases:
         for factor, expected in ((s * (1 - STEP), "slipping"), (s * (1 + STEP), "feasible")):
