@@ -19,8 +19,9 @@ when the whole suite passes, and an *error* when its snippet does not occur exac
 file, when pytest ends otherwise (collection error, usage error, no tests) or on the timeout.
 ``--full`` skips stage 1 (the whole suite at once, as the default suite runs). Your own checkout
 is never modified; the copies are deleted afterwards (``--keep`` keeps the last one).
-``--lock PATH`` holds an exclusive ``flock`` on PATH while each mutant runs (not between
-mutants), so that the run shares a machine with other full-suite runs one at a time.
+``--lock PATH`` holds an exclusive ``flock`` on PATH while a mutant's stage 2 runs (the rest of
+the suite), so that on a shared machine no two full suites run at once; stage 1 is a few test
+files, like any targeted test run, and does not wait for it.
 
 numba's compiled kernels are cached in one directory shared by the mutants of a run (each copy is
 made at the same path, so unmutated kernels compile once per run). numba checks only the stamp of
@@ -165,7 +166,9 @@ def environment(tree: Path, cache: Path) -> dict[str, str]:
 _FAILED = re.compile(r"^(FAILED|ERROR) (\S+)", re.MULTILINE)
 
 
-def run_mutant(mutant: Mutant, work: Path, *, timeout: float, cache: Path, full: bool = False) -> Result:
+def run_mutant(
+    mutant: Mutant, work: Path, *, timeout: float, cache: Path, full: bool = False, lock: Path | None = None
+) -> Result:
     """Run the stages of `pytest_commands` on a copy of the tree at ``work / "tree"`` with
     ``mutant`` applied; stop at the first stage that fails."""
     start = time.perf_counter()
@@ -190,9 +193,12 @@ def run_mutant(mutant: Mutant, work: Path, *, timeout: float, cache: Path, full:
             mutant.name, mutant.file, "error", time.perf_counter() - start, f"mcdpr imported from {where.stdout!r}"
         )
     for stage, command in pytest_commands(mutant, full=full):
-        left = timeout - (time.perf_counter() - start)
         try:
-            proc = subprocess.run(command, cwd=tree, env=env, capture_output=True, text=True, timeout=max(left, 1.0))
+            with held(lock if stage == "suite" else None):  # the whole suite takes turns with others
+                left = timeout - (time.perf_counter() - start)
+                proc = subprocess.run(
+                    command, cwd=tree, env=env, capture_output=True, text=True, timeout=max(left, 1.0)
+                )
         except subprocess.TimeoutExpired:
             seconds = time.perf_counter() - start
             return Result(mutant.name, mutant.file, "error", seconds, f"timeout after {timeout:.0f} s", stage=stage)
@@ -240,7 +246,9 @@ def parse_args(argv=None):
     parser.add_argument("--timeout", type=float, default=3600.0, help="seconds per mutant (default 3600)")
     parser.add_argument("--keep", action="store_true", help="keep the last mutated copy")
     parser.add_argument("--full", action="store_true", help="run the whole suite at once, not the first files first")
-    parser.add_argument("--lock", type=Path, help="hold an exclusive flock on this file while each mutant runs")
+    parser.add_argument(
+        "--lock", type=Path, help="hold an exclusive flock on this file while the rest of the suite runs (stage 2)"
+    )
     parser.add_argument("--fresh-cache", action="store_true", help="a fresh numba cache for every mutant")
     parser.add_argument("--json", type=Path, help="write the results to this file")
     parser.add_argument(
@@ -276,13 +284,11 @@ def main(argv=None) -> int:
             print(f"[{i}/{len(mutants)}] {m.name} ({m.file}) ...", flush=True)
             shared = work / "numba-cache"
             fresh = work / f"numba-cache-{m.name}"
-            with held(args.lock):
-                r = run_mutant(
-                    m, work, timeout=args.timeout, cache=fresh if args.fresh_cache else shared, full=args.full
-                )
-                if r.outcome == "survived" and not args.fresh_cache:
-                    print(f"  survived in {r.seconds:.0f} s; again with a fresh numba cache ...", flush=True)
-                    r = run_mutant(m, work, timeout=args.timeout, cache=fresh, full=args.full)
+            options = {"timeout": args.timeout, "full": args.full, "lock": args.lock}
+            r = run_mutant(m, work, cache=fresh if args.fresh_cache else shared, **options)
+            if r.outcome == "survived" and not args.fresh_cache:
+                print(f"  survived in {r.seconds:.0f} s; again with a fresh numba cache ...", flush=True)
+                r = run_mutant(m, work, cache=fresh, **options)
             shutil.rmtree(fresh, ignore_errors=True)
             results.append(r)
             where = f" ({r.stage})" if r.stage else ""
