@@ -185,6 +185,26 @@ def test_robot_classes_against_shapely_in_both_modes():
     assert (exact.clearance[expected == Status.INTERFERENCE] <= 0).all()
 
 
+def test_each_obstacle_alone_against_shapely_in_both_modes():
+    """Each obstacle of the warehouse on its own (no other obstacle, no base bodies): in the full
+    scene a cable that crosses the L-shaped crate also crosses the shelf or a body, so the crate's
+    exact test was never what decided a class. Here it is, in both modes."""
+    from dataclasses import replace
+
+    full = _warehouse()
+    rng = np.random.default_rng(12)
+    poses = np.column_stack([rng.uniform(-0.1, 2.1, 1500), rng.uniform(0.0, 1.3, 1500)])
+    # no base bodies and no length limits, so that every class here is about the one obstacle
+    bases = tuple(replace(b, body=None, cables=tuple(replace(c, length=None) for c in b.cables)) for b in full.bases)
+    for obstacle in full.obstacles:
+        robot = replace(full, obstacles=(obstacle,), bases=bases)
+        expected = np.array([Status.INTERFERENCE if _shapely_interferes(robot, p) else 0 for p in poses])
+        assert (expected == Status.INTERFERENCE).sum() > 100 and (expected == 0).sum() > 100, obstacle.name
+        for clearance in (True, False):
+            got = cond.compute_conditions(robot, poses, clearance=clearance).code
+            np.testing.assert_array_equal(got, expected, err_msg=f"{obstacle.name}, clearance={clearance}")
+
+
 def test_exit_point_on_a_body():
     robot = _warehouse()
     # M1's cable C21 leaves from (0.3, 0.4), a vertex of M1's body
