@@ -14,8 +14,10 @@ directory, apply the mutant's one search/replace there, and run pytest in the co
 1. the mutant's ``first`` test files (the tests of the code it breaks);
 2. only if they all pass: the rest of the suite (``tests`` and ``src/mcdpr``, the doctests).
 
-The mutant is *killed* when pytest reports a failure (exit code 1) in either stage, *survived*
-when the whole suite passes, and an *error* when its snippet does not occur exactly once in the
+The mutant is *killed* when pytest reports a failure (exit code 1) in either stage or dies of a
+signal (a mutated compiled kernel writing out of bounds; that stage is then run again with
+``NUMBA_BOUNDSCHECK=1`` to name the test that meets it), *survived* when the whole suite passes,
+and an *error* when its snippet does not occur exactly once in the
 file, when pytest ends otherwise (collection error, usage error, no tests) or on the timeout.
 ``--full`` skips stage 1 (the whole suite at once, as the default suite runs). Your own checkout
 is never modified; the copies are deleted afterwards (``--keep`` keeps the last one).
@@ -210,6 +212,32 @@ def run_mutant(
             return Result(
                 mutant.name, mutant.file, "killed", seconds, last, failure.group(2) if failure else "", command, stage
             )
+        if proc.returncode < 0:
+            # pytest died of a signal (a compiled kernel writing out of bounds): the suite fails.
+            # Again with numba's bounds checks, which turn the crash into an IndexError, to name
+            # the test that meets it.
+            checked = {**env, "NUMBA_BOUNDSCHECK": "1", "NUMBA_CACHE_DIR": str(cache) + "-boundscheck"}
+            left = timeout - (time.perf_counter() - start)
+            try:
+                again = subprocess.run(
+                    command, cwd=tree, env=checked, capture_output=True, text=True, timeout=max(left, 1.0)
+                )
+                named = _FAILED.search(again.stdout + again.stderr)
+            except subprocess.TimeoutExpired:
+                named = None
+            detail = f"pytest crashed (signal {-proc.returncode})"
+            if named:
+                detail += "; with NUMBA_BOUNDSCHECK=1 the first failing test is the one shown"
+            return Result(
+                mutant.name,
+                mutant.file,
+                "killed",
+                time.perf_counter() - start,
+                detail,
+                named.group(2) if named else "",
+                command,
+                stage,
+            )
         if proc.returncode != 0:
             return Result(
                 mutant.name,
@@ -292,7 +320,7 @@ def main(argv=None) -> int:
             shutil.rmtree(fresh, ignore_errors=True)
             results.append(r)
             where = f" ({r.stage})" if r.stage else ""
-            print(f"  {r.outcome}{where} in {r.seconds:.0f} s  {r.first_failure or r.detail}", flush=True)
+            print(f"  {r.outcome}{where} in {r.seconds:.0f} s  {r.first_failure} {r.detail}", flush=True)
     finally:
         if args.workdir:
             pass
@@ -308,7 +336,8 @@ def main(argv=None) -> int:
     print("|---|---|---|---|---|---:|")
     for r in results:
         shown = f"`{r.first_failure}`" if r.outcome == "killed" and r.first_failure else r.detail
-        print(f"| `{r.name}` | `{r.file}` | {r.outcome} | {r.stage} | {shown} | {r.seconds:.0f} |")
+        result = r.outcome + (" (crash)" if r.detail.startswith("pytest crashed") else "")
+        print(f"| `{r.name}` | `{r.file}` | {result} | {r.stage} | {shown} | {r.seconds:.0f} |")
     print()
     print(f"killed {killed} of {len(results)} mutants in {total:.0f} s")
     if args.json:
