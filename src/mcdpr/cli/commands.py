@@ -491,7 +491,7 @@ def cmd_trajectory(args) -> int:
     import numpy as np
 
     from mcdpr._files import check_output_path, dumps_json, write_figure, write_text
-    from mcdpr.analysis.trajectory import analyse_trajectory, trajectory_json
+    from mcdpr.analysis.trajectory import analyse_trajectory, required_along_path, trajectory_json
 
     robot = load_robot_arg(args.robot)
     for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.csv, (".csv",)), (args.json, (".json",))):
@@ -501,6 +501,10 @@ def cmd_trajectory(args) -> int:
 
     poses, times, table = _read_path(args.path, pose_columns(robot))
     _poses_in(robot, args.path, poses)
+    if times is not None:
+        # A timed path the robot file cannot support (a turning platform without inertia) is bad
+        # input: refuse it in one line before any engine work or compile message.
+        required_along_path(robot, times, poses)
     from mcdpr.cli.long_work import announce_compile, announce_estimate, engine_of, progress_reporter
 
     announce_compile(engine_of(robot))
