@@ -339,7 +339,9 @@ def balanced_poses(draw, robot: Robot, *, min_size: int = 1, max_size: int = 4, 
     P = candidate_poses(robot, rng)
     labels = mcdpr.evaluate(robot, P).status_labels
     if retarget:
-        for wanted in ("feasible", "tipping"):
+        # A symmetric robot's R can move less freely (`_retargeted_symmetric`): three tries.
+        tries = 3 if retarget == "symmetric" else 1
+        for wanted in ("feasible", "tipping") * tries:
             if wanted not in labels and rng.random() < 0.9:
                 near = P[:0]
                 if retarget == "symmetric":
