@@ -319,7 +319,9 @@ def _retargeted_symmetric(robot: Robot, P: np.ndarray, wanted: str, rng) -> tupl
 
 
 @st.composite
-def balanced_poses(draw, robot: Robot, *, min_size: int = 1, max_size: int = 4, retarget: bool = True):
+def balanced_poses(
+    draw, robot: Robot, *, min_size: int = 1, max_size: int = 4, retarget: bool | str = True, tries: int = 1
+):
     """``(robot, poses)``: poses picked from `candidate_poses` so that each class of `CLASSES` is
     drawn about equally often (by the engine's classes, `mcdpr.evaluate`).
 
@@ -331,7 +333,8 @@ def balanced_poses(draw, robot: Robot, *, min_size: int = 1, max_size: int = 4, 
     pose). The choices use a generator seeded by hypothesis, whose own draws favour the first of
     several choices. ``retarget=False`` keeps the robot as it is; ``retarget="symmetric"`` (for a
     robot made by `symmetric`) moves R only in ways that keep it its own mirror image
-    (`_retargeted_symmetric`), and adds a few candidates near the pose it used.
+    (`_retargeted_symmetric`), and adds a few candidates near the pose it used. ``tries``: how
+    many times each missing class is tried for (three for a symmetric robot).
     """
     import mcdpr
 
@@ -340,7 +343,7 @@ def balanced_poses(draw, robot: Robot, *, min_size: int = 1, max_size: int = 4, 
     labels = mcdpr.evaluate(robot, P).status_labels
     if retarget:
         # A symmetric robot's R can move less freely (`_retargeted_symmetric`): three tries.
-        tries = 3 if retarget == "symmetric" else 1
+        tries = 3 if retarget == "symmetric" else tries
         for wanted in ("feasible", "tipping") * tries:
             if wanted not in labels and rng.random() < 0.9:
                 near = P[:0]
@@ -383,7 +386,8 @@ def robots_and_poses(draw, *, balanced: bool = True, **robot_kwargs):
     """A random robot and 1-4 poses; with ``balanced`` (the default) by `balanced_poses`."""
     robot = draw(robots(**robot_kwargs))
     if balanced:
-        return draw(balanced_poses(robot))
+        # Overhanging bases tip easily: their feasible poses need more tries.
+        return draw(balanced_poses(robot, tries=1 if robot_kwargs.get("cog_inside", True) else 3))
     return robot, draw(poses(robot))
 
 
