@@ -239,7 +239,7 @@ class EndEffectorSpec(_Spec):
         None,
         description="Rotational inertia about the centre of mass, kg m^2, for the dynamics of rigid bodies: "
         "planar body [I_zz]; rigid body [I_xx, I_yy, I_zz] or [I_xx, I_yy, I_zz, I_xy, I_xz, I_yz] "
-        "(world frame at the reference orientation).",
+        "(in the platform frame: the dynamics turn it with the platform, R I R^T).",
     )
 
 
