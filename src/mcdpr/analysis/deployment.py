@@ -19,7 +19,8 @@ from mcdpr.analysis.workspace import class_summary, compute_planar_map, compute_
 from mcdpr.model.placement import as_offsets, move_bases
 from mcdpr.model.robot import Robot
 from mcdpr.statics.platform import as_pose_array
-from mcdpr.status import Status, classify_nd
+from mcdpr.engine.conditions import compute_placement_conditions
+from mcdpr.status import Status, classify_nd, with_conditions
 
 
 @dataclass(frozen=True)
@@ -127,9 +128,7 @@ def analyse_deployment(
     P, _ = as_pose_array(robot, poses)
     offs, _ = as_offsets(robot, offsets)
     K = len(P)
-    ev = _pairwise(robot, offs, P)
-    margin, cable_margin, tipping_margin = ev
-    status = classify_nd(margin, cable_margin, tipping_margin)
+    margin, cable_margin, status = _pairwise(robot, offs, P)
     tipping = _tipping_bases(robot, offs, P, status)
     spatial = robot.dim == 3
     res = tuple(resolution) if resolution is not None else default_resolution(robot)
@@ -145,7 +144,10 @@ def analyse_deployment(
         parts = []
         for k0 in range(0, K, step):
             m, c, defined = planar_engine.placement_margins(robot, offs[k0 : k0 + step, :, 0], cells)
-            parts.append(classify_nd(np.where(defined, m, -np.inf), np.where(defined, c, -np.inf)))
+            part = classify_nd(np.where(defined, m, -np.inf), np.where(defined, c, -np.inf))
+            if robot.has_conditions:
+                part = with_conditions(part, compute_placement_conditions(robot, offs[k0 : k0 + step], cells))
+            parts.append(part)
             if progress is not None:
                 progress(min(k0 + step, K), K)
         maps = np.concatenate(parts).reshape(K, *X.shape)
@@ -165,20 +167,22 @@ def analyse_deployment(
                 progress(k + 1, K)
         maps = np.array(maps, dtype=np.int8)
     key = "volume_m3" if spatial else "area_m2"
-    summaries = [class_summary(mp, cell, key, models_slip=robot.has_friction) for mp in maps]
+    summaries = [
+        class_summary(mp, cell, key, models_slip=robot.has_friction, models_conditions=robot.has_conditions)
+        for mp in maps
+    ]
     sizes = {label: np.array([s[label][key] for s in summaries]) for label in summaries[0]}
     extent = tuple(v for pair in box for v in pair)
     return Deployment(robot, times, P, offs, margin, cable_margin, status, tipping, sizes, grid, extent, maps)
 
 
 def _pairwise(robot: Robot, offsets: np.ndarray, poses: np.ndarray):
-    """Margins of pose k in configuration k, for every k (the diagonal of the K × K batch)."""
+    """Margins and class of pose k in configuration k, for every k (the diagonal of the K × K
+    batch), the geometric conditions included."""
     K = len(poses)
     margin, cable_margin = np.empty(K), np.empty(K)
-    tipping = np.empty(K) if robot.has_friction else None
+    status = np.empty(K, dtype=np.int8)
     for k in range(K):
         ev = evaluate_placements(robot, offsets[k : k + 1], poses[k : k + 1])
-        margin[k], cable_margin[k] = ev.margin[0, 0], ev.cable_margin[0, 0]
-        if tipping is not None:
-            tipping[k] = ev.tipping_margin[0, 0]
-    return margin, cable_margin, tipping
+        margin[k], cable_margin[k], status[k] = ev.margin[0, 0], ev.cable_margin[0, 0], ev.status[0, 0]
+    return margin, cable_margin, status

@@ -17,7 +17,8 @@ from mcdpr.errors import PoseError
 from mcdpr.model.placement import as_offsets, move_bases, placement_coordinates
 from mcdpr.model.robot import Robot
 from mcdpr.statics.platform import as_pose_array
-from mcdpr.status import STATUS_LABELS, classify_nd
+from mcdpr.engine.conditions import compute_placement_conditions
+from mcdpr.status import CONDITION_CLASSES, STATUS_LABELS, classify_nd, with_conditions
 
 
 @dataclass(frozen=True)
@@ -33,7 +34,9 @@ class PlacementEvaluation:
         Capacity margins of ``A_2`` and ``A_1`` (N), as `mcdpr.evaluate` gives them for the robot
         moved by ``offsets[k]``.
     status : ndarray of int8, shape (K, N)
-        `mcdpr.Status` codes.
+        `mcdpr.Status` codes, the geometric conditions included: a pose whose cables are out of
+        reach or meet an obstacle or a base's body in placement ``k`` is ``out_of_reach`` or
+        ``interference`` there (`mcdpr.engine.conditions`), whatever its margins.
     tipping_margin : ndarray, shape (K, N), or None
         For robots that model wheel slip (see `mcdpr.Evaluation`).
     """
@@ -48,6 +51,13 @@ class PlacementEvaluation:
     @property
     def status_labels(self) -> np.ndarray:
         return STATUS_LABELS[self.status]
+
+    @property
+    def task_margin(self) -> np.ndarray:
+        """The margin a task can count on, shape (K, N): ``margin`` where no geometric condition
+        holds, ``-inf`` where the pose is ``out_of_reach`` or ``interference`` (no cable wrench
+        can be applied there, however large ``A_2`` would be)."""
+        return np.where(np.isin(self.status, CONDITION_CLASSES), -np.inf, self.margin)
 
 
 def evaluate_placements(robot: Robot, offsets, poses) -> PlacementEvaluation:
@@ -65,10 +75,12 @@ def evaluate_placements(robot: Robot, offsets, poses) -> PlacementEvaluation:
     Returns
     -------
     PlacementEvaluation
-        ``margin[k]`` equals ``mcdpr.evaluate(mcdpr.move_bases(robot, offsets[k]), poses).margin``.
-        A planar point mass goes through the compiled kernel with per-placement base data
-        (`mcdpr.engine.planar.placement_margins`: a grid of placements shares each base's
-        per-pose work); every other kind through `mcdpr.evaluate` of each placed robot.
+        ``margin[k]`` and ``status[k]`` equal those of ``mcdpr.evaluate(mcdpr.move_bases(robot,
+        offsets[k]), poses)``. A planar point mass goes through the compiled kernel with
+        per-placement base data (`mcdpr.engine.planar.placement_margins`: a grid of placements
+        shares each base's per-pose work) and its geometric conditions through
+        `mcdpr.engine.conditions.compute_placement_conditions`; every other kind through
+        `mcdpr.evaluate` of each placed robot.
 
     Raises
     ------
@@ -95,21 +107,23 @@ def evaluate_placements(robot: Robot, offsets, poses) -> PlacementEvaluation:
                 f"({_describe(robot, offs[k])}): the cable has no direction there"
             )
         status = classify_nd(margin, cable_margin)
+        if robot.has_conditions:
+            status = with_conditions(status, compute_placement_conditions(robot, offs, P))
         return PlacementEvaluation(offs, P, margin, cable_margin, status)
     from mcdpr.analysis.evaluate import evaluate
 
     margin = np.empty((K, N))
     cable_margin = np.empty((K, N))
+    status = np.empty((K, N), dtype=np.int8)
     tipping = np.empty((K, N)) if robot.has_friction else None
     for k in range(K):
         try:
-            ev = evaluate(move_bases(robot, offs[k]), P)
+            ev = evaluate(move_bases(robot, offs[k]), P, clearance=False)
         except PoseError as error:
             raise PoseError(f"in placement {k} ({_describe(robot, offs[k])}): {error}") from None
-        margin[k], cable_margin[k] = ev.margin, ev.cable_margin
+        margin[k], cable_margin[k], status[k] = ev.margin, ev.cable_margin, ev.status
         if tipping is not None:
             tipping[k] = ev.tipping_margin
-    status = classify_nd(margin, cable_margin, tipping)
     return PlacementEvaluation(offs, P, margin, cable_margin, status, tipping)
 
 
@@ -128,7 +142,7 @@ def _describe(robot: Robot, offset: np.ndarray) -> str:
 def footprints(robot: Robot, offsets) -> list[np.ndarray]:
     """Each base's footprint at K placements: planar ``(K, 2)`` ground intervals ``[x_left, x_right]``
     (its contact span), spatial ``(K, k, 2)`` support polygons seen from above (counter-clockwise)."""
-    from mcdpr.model.placement import move_points
+    from mcdpr.model.placement import move_footprint_many
     from mcdpr.statics.constraints import support_polygon
 
     offs, _ = as_offsets(robot, offsets)
@@ -139,7 +153,7 @@ def footprints(robot: Robot, offsets) -> list[np.ndarray]:
             out.append(span[None, :] + offs[:, j, :1])
         else:
             hull = support_polygon(base)
-            out.append(np.stack([move_points(base, hull, o)[:, :2] for o in offs[:, j]]))
+            out.append(move_footprint_many(base, hull[:, :2], offs[:, j]))
     return out
 
 
@@ -216,9 +230,12 @@ class PlacementSearch:
     placed : Robot
         The robot moved there (`mcdpr.move_bases`).
     objective : float
-        The smallest capacity margin of ``A_2`` over the task poses at ``offsets`` (N).
+        The smallest capacity margin of ``A_2`` over the task poses at ``offsets`` (N), a pose
+        that is ``out_of_reach`` or ``interference`` there counting as ``-inf``
+        (`PlacementEvaluation.task_margin`).
     margins, status : ndarray, shape (N,)
-        Each task pose's margin and `Status` code at ``offsets``.
+        Each task pose's margin of ``A_2`` and `Status` code at ``offsets`` (the class includes
+        the geometric conditions; the margin is that of the wrenches alone).
     separation : float
         The smallest gap between two footprints at ``offsets`` (m; ``inf`` for one base).
     moving : tuple of (base, coordinate)
@@ -264,8 +281,14 @@ class PlacementSearch:
 
     @property
     def failing(self) -> np.ndarray:
-        """Indices of the task poses whose margin is below ``min_margin``."""
-        return np.flatnonzero(~(self.margins >= self.min_margin))
+        """Indices of the task poses whose margin is below ``min_margin`` or whose class is
+        ``out_of_reach`` or ``interference``."""
+        return np.flatnonzero(~(self.task_margins >= self.min_margin))
+
+    @property
+    def task_margins(self) -> np.ndarray:
+        """``margins`` with ``-inf`` where a geometric condition holds (`PlacementEvaluation.task_margin`)."""
+        return np.where(np.isin(self.status, CONDITION_CLASSES), -np.inf, self.margins)
 
     @property
     def coordinate_names(self) -> list[str]:
@@ -348,7 +371,10 @@ def check_separation(robot: Robot, min_separation: float) -> None:
         for j in range(i + 1, p):
             # The pair's coordinates on a grid over their ranges (extremes included: planar gaps
             # are largest at an end of the ranges).
-            axes = [np.linspace(lo, hi, 2 if robot.dim == 2 else 7) for lo, hi in ranges[[i, j]].reshape(-1, 2)]
+            axes = [
+                np.linspace(lo, hi, 2 if robot.dim == 2 else 7) if lo < hi else np.array([lo])
+                for lo, hi in ranges[[i, j]].reshape(-1, 2)
+            ]
             mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(axes))
             c = ranges.shape[1]
             offsets = np.zeros((len(mesh), p, c))
@@ -382,7 +408,8 @@ class _Space:
         self.robot = robot
         self.moving = tuple(_moving(robot))
         ranges = _ranges(robot)
-        self.zero = np.zeros(ranges.shape[:2])
+        # Coordinates that do not move stay at their one value (lo = hi; 0 without a range).
+        self.zero = ranges[:, :, 0].copy()
         D = len(self.moving)
         if budget is None:
             budget = PLANAR_BUDGET if robot.is_planar_point else GENERAL_BUDGET
@@ -435,7 +462,7 @@ def _margins_at(robot: Robot, space: _Space, x: np.ndarray, task: np.ndarray, mi
     allowed = footprint_separation(robot, offs) >= min_separation - SEPARATION_TOLERANCE
     margin = np.full((len(x), len(task)), -np.inf)
     if allowed.any():
-        margin[allowed] = evaluate_placements(robot, offs[allowed], task).margin
+        margin[allowed] = evaluate_placements(robot, offs[allowed], task).task_margin
     return margin, allowed
 
 
@@ -557,7 +584,7 @@ def find_placement(
         task=task,
         offsets=offsets,
         placed=move_bases(robot, offsets),
-        objective=float(ev.margin[0].min()),
+        objective=float(ev.task_margin[0].min()),
         margins=ev.margin[0],
         status=ev.status[0],
         separation=float(footprint_separation(robot, offsets[None])[0]),

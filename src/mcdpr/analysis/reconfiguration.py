@@ -195,7 +195,7 @@ def plan_reconfigurations(
         ev = evaluate_placements(robot, offsets[None], task)
         margins[a : b + 1] = ev.margin[0]
         status[a : b + 1] = ev.status[0]
-        low = float(ev.margin[0].min())
+        low = float(ev.task_margin[0].min())
         segments.append(Segment(int(a), int(b), offsets, low, bool(low >= min_margin)))
     return ReconfigurationPlan(
         robot, path, tuple(segments), margins, status, float(min_margin), int(len(keep)), uncoverable

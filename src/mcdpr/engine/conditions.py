@@ -1142,3 +1142,138 @@ def apply_conditions(
         return status, None
     found = compute_conditions(robot, poses, clearance=clearance)
     return with_conditions(status, found.code), found
+
+
+# --- many placements of the bases ---------------------------------------------------------------
+
+
+@numba.njit(parallel=True, **_JIT)
+def _placements_kernel(
+    poses,
+    kind,
+    dim,
+    exits,
+    attach,
+    cable_base,
+    l_min,
+    l_max,
+    check_length,
+    verts,
+    obj_start,
+    obj_owner,
+    obj_convex,
+    obj_shape,
+    obj_z,
+    obj_disc,
+    obj_box,
+    wedge,
+    outline,
+    pair_shared,
+    code,
+):
+    """`_pose_conditions` (classes only) of N poses in each of K geometries: ``exits`` (K, q, dim),
+    ``verts`` (K, V, 2), ``obj_box`` (K, n_obj, 4) and ``pair_shared`` (K, q, q) per geometry."""
+    K = exits.shape[0]
+    n = poses.shape[0]
+    q = exits.shape[1]
+    total = K * n
+    chunk = 1024
+    for c in prange((total + chunk - 1) // chunk):
+        ends = np.empty((q, dim))
+        moved = np.empty((max(outline.shape[0], 1), 2))
+        out = np.empty(5)
+        for i in range(c * chunk, min(total, (c + 1) * chunk)):
+            k = i // n
+            p = i - k * n
+            _pose_conditions(
+                poses[p],
+                False,
+                kind,
+                dim,
+                exits[k],
+                attach,
+                cable_base,
+                l_min,
+                l_max,
+                check_length,
+                verts[k],
+                obj_start,
+                obj_owner,
+                obj_convex,
+                obj_shape,
+                obj_z,
+                obj_disc,
+                obj_box[k],
+                wedge,
+                outline,
+                pair_shared[k],
+                ends,
+                moved,
+                out,
+            )
+            code[k, p] = np.int8(out[0])
+
+
+def compute_placement_conditions(robot: Robot, offsets: np.ndarray, poses) -> np.ndarray:
+    """The condition codes of N poses in each of K placements of the bases, shape (K, N).
+
+    ``offsets`` (K, p, c) as in `mcdpr.model.placement`: placement ``k`` moves each base's exit
+    points and body (`mcdpr.model.placement.move_points_many`, the one rule of a rigid move);
+    obstacles stay. ``code[k]`` equals ``compute_conditions(move_bases(robot, offsets[k]),
+    poses, clearance=False).code`` (the same per-pose rule, `_pose_conditions`; the quick wedge
+    rejection of maps is not used, its wedges depend on the geometry). Zeros for a robot without
+    length limits, obstacles or bodies.
+    """
+    from mcdpr.model.placement import move_footprint_many, move_points_many
+
+    offsets = np.asarray(offsets, dtype=float)
+    poses = np.ascontiguousarray(poses, dtype=np.float64)
+    K, N = len(offsets), len(poses)
+    code = np.zeros((K, N), dtype=np.int8)
+    if not robot.has_conditions or K == 0 or N == 0:
+        return code
+    packed = pack_conditions(robot)
+    if not (packed.check_length or packed.has_geometry):
+        return code
+    exits = np.empty((K, *packed.exits.shape))
+    s = 0
+    for j, base in enumerate(robot.bases):
+        m = len(base.cables)
+        exits[:, s : s + m] = move_points_many(base, packed.exits[s : s + m], offsets[:, j])
+        s += m
+    verts = np.repeat(packed.verts[None], K, axis=0)
+    box = np.repeat(packed.obj_box[None], K, axis=0)
+    for o, owner in enumerate(packed.obj_owner):
+        if owner < 0:
+            continue
+        i0, i1 = packed.obj_start[o], packed.obj_start[o + 1]
+        verts[:, i0:i1] = move_footprint_many(robot.bases[owner], packed.verts[i0:i1], offsets[:, owner])
+        box[:, o, :2] = verts[:, i0:i1].min(axis=1)
+        box[:, o, 2:] = verts[:, i0:i1].max(axis=1)
+    gap = np.linalg.norm(exits[:, :, None, :] - exits[:, None, :, :], axis=-1)
+    same_attach = np.linalg.norm(packed.attach[:, None] - packed.attach[None], axis=-1) <= SHARED_END_TOLERANCE
+    shared = (gap <= SHARED_END_TOLERANCE) | same_attach[None]
+    _placements_kernel(
+        poses,
+        packed.kind,
+        packed.dim,
+        np.ascontiguousarray(exits),
+        packed.attach,
+        packed.cable_base,
+        packed.l_min,
+        packed.l_max,
+        packed.check_length,
+        np.ascontiguousarray(verts),
+        packed.obj_start,
+        packed.obj_owner,
+        packed.obj_convex,
+        packed.obj_shape,
+        packed.obj_z,
+        packed.obj_disc,
+        np.ascontiguousarray(box),
+        np.zeros_like(packed.wedge),
+        packed.outline,
+        np.ascontiguousarray(shared),
+        code,
+    )
+    return code

@@ -74,24 +74,57 @@ def as_offsets(robot: Robot, offsets) -> tuple[np.ndarray, bool]:
     return array, single
 
 
-def _yaw_matrix(yaw: float) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+def move_points_many(base: Base, points: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Where points of ``base`` (shape (m, dim)) go at each of K offsets (K, c): shape (K, m, dim).
+
+    The one rule of a rigid move (module docstring); `move_points` is its single-offset case.
+    """
+    points = np.asarray(points, dtype=float)
+    offsets = np.asarray(offsets, dtype=float)
+    if points.shape[-1] == 2:
+        shift = np.zeros((len(offsets), 1, 2))
+        shift[:, 0, 0] = offsets[:, 0]
+        return points[None] + shift
+    g = base.center_of_mass
+    c, s = np.cos(offsets[:, 2]), np.sin(offsets[:, 2])
+    rel = points - g
+    out = np.empty((len(offsets), len(points), 3))
+    out[..., 0] = c[:, None] * rel[:, 0] - s[:, None] * rel[:, 1] + g[0] + offsets[:, None, 0]
+    out[..., 1] = s[:, None] * rel[:, 0] + c[:, None] * rel[:, 1] + g[1] + offsets[:, None, 1]
+    out[..., 2] = points[:, 2]
+    return out
 
 
 def move_points(base: Base, points: np.ndarray, offset) -> np.ndarray:
     """Where points of ``base`` (shape (..., dim)) go when the base is moved by ``offset`` (c,)."""
     points = np.asarray(points, dtype=float)
-    offset = np.asarray(offset, dtype=float)
-    if points.shape[-1] == 2:
-        return points + np.array([offset[0], 0.0])
-    g = base.center_of_mass
-    turned = (points - g) @ _yaw_matrix(offset[2]).T + g
-    return turned + np.array([offset[0], offset[1], 0.0])
+    flat = points.reshape(-1, points.shape[-1])
+    return move_points_many(base, flat, np.asarray(offset, dtype=float)[None])[0].reshape(points.shape)
+
+
+def move_footprint_many(base: Base, vertices: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Plane outlines of ``base`` seen from above (vertices (m, 2) of a spatial body's footprint,
+    or of a planar body's polygon) at K offsets: shape (K, m, 2). The rigid move of
+    `move_points_many`; a spatial footprint is moved as the points ``(x, y, 0)``."""
+    vertices = np.asarray(vertices, dtype=float)
+    if base.center_of_mass.shape[0] == 2:
+        return move_points_many(base, vertices, offsets)
+    lifted = np.column_stack([vertices, np.zeros(len(vertices))])
+    return move_points_many(base, lifted, offsets)[..., :2]
+
+
+def move_body(base: Base, offset):
+    """The base's body (`Base.body`: a planar polygon or a spatial prism) moved with the base."""
+    body = base.body
+    if body is None:
+        return None
+    vertices = move_footprint_many(base, body.vertices, np.asarray(offset, dtype=float)[None])[0]
+    return replace(body, vertices=vertices)
 
 
 def move_base(base: Base, offset) -> Base:
-    """The base moved rigidly by ``offset`` (module docstring), its placement range shifted with it."""
+    """The base moved rigidly by ``offset`` (module docstring): its contacts, centre of mass,
+    exit points and body; its placement range shifted with it."""
     offset = np.asarray(offset, dtype=float)
     if not offset.any():
         return base
@@ -102,6 +135,7 @@ def move_base(base: Base, offset) -> Base:
         center_of_mass=move_points(base, base.center_of_mass, offset),
         contacts=move_points(base, base.contacts, offset),
         cables=cables,
+        body=move_body(base, offset),
         placement=placement,
     )
 
@@ -150,8 +184,15 @@ def placed_mapping(data: dict, robot: Robot, offsets) -> dict:
     moved = move_bases(robot, array[0])
     out = copy.deepcopy(data)
     names = placement_coordinates(robot)
-    for spec, base in zip(out["bases"], moved.bases, strict=True):
+    for spec, base, original, offset in zip(out["bases"], moved.bases, robot.bases, array[0], strict=True):
         spec["center_of_mass"] = [float(v) for v in base.center_of_mass]
+        if spec.get("body") is not None and offset.any():
+            # the file's own vertex order, moved (`move_body` moves the same points)
+            if isinstance(spec["body"], list):
+                spec["body"] = _point_lists(move_footprint_many(original, spec["body"], offset[None])[0])
+            else:
+                footprint = move_footprint_many(original, spec["body"]["footprint"], offset[None])[0]
+                spec["body"]["footprint"] = _point_lists(footprint)
         spec["contacts"] = [[float(v) for v in c] for c in base.contacts]
         for cable_spec, cable in zip(spec["cables"], base.cables, strict=True):
             cable_spec["exit_point"] = [float(v) for v in cable.exit_point]
@@ -161,3 +202,7 @@ def placed_mapping(data: dict, robot: Robot, offsets) -> dict:
                 n: [float(lo), float(hi)] for n, (lo, hi) in zip(names, base.placement, strict=True) if n in given
             }
     return out
+
+
+def _point_lists(points: np.ndarray) -> list[list[float]]:
+    return [[float(v) for v in p] for p in points]

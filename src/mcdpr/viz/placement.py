@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from mcdpr.model.robot import Robot
-from mcdpr.status import Status
+from mcdpr.status import REPORT_ORDER, Status
 from mcdpr.viz.plots import STATUS_COLOURS, STATUS_TEXT, plain_text, plot_robot
 
 
@@ -17,7 +17,7 @@ def _task_points(ax, robot: Robot, poses, status, *, label="task"):
     status = np.asarray(status)
     artists = []
     handles = []
-    for s in (Status.FEASIBLE, Status.SLIPPING, Status.TIPPING, Status.INFEASIBLE):
+    for s in REPORT_ORDER:
         here = status == s
         if not here.any():
             continue
@@ -49,10 +49,14 @@ def plot_placed_robot(robot: Robot, poses, status, *, ax, workspace=None):
     else:
         from mcdpr.statics.constraints import support_polygon
 
+        artists += _obstacles_from_above(robot, ax)
         for base in robot.bases:
             hull = support_polygon(base)
             closed = np.vstack([hull, hull[:1]])
             artists += ax.fill(closed[:, 0], closed[:, 1], color="0.85", ec="0.25", lw=1, zorder=2)
+            if base.body is not None:
+                body = np.vstack([base.body.vertices, base.body.vertices[:1]])
+                artists += ax.plot(body[:, 0], body[:, 1], color="0.25", lw=1, ls="--", zorder=2)
             exits = np.array([c.exit_point for c in base.cables])
             artists += ax.plot(exits[:, 0], exits[:, 1], "s", color="k", ms=3, zorder=3)
             name = plain_text(base.name)
@@ -62,6 +66,27 @@ def plot_placed_robot(robot: Robot, poses, status, *, ax, workspace=None):
         ax.set_ylabel("y (m)")
     points, handles = _task_points(ax, robot, np.asarray(poses), np.asarray(status))
     return artists + points, handles
+
+
+def _obstacles_from_above(robot: Robot, ax):
+    """A spatial robot's obstacles seen from above (boxes and cylinders), hatched and named."""
+    from matplotlib.patches import Circle, Polygon
+
+    artists = []
+    style = {"facecolor": "#c8b08a", "edgecolor": "#5a4326", "hatch": "///", "zorder": 1}
+    for obstacle in robot.obstacles:
+        if obstacle.kind == "box":
+            (x0, y0, _), (x1, y1, _) = obstacle.lower, obstacle.upper
+            patch = Polygon([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], closed=True, **style)
+            centre = ((x0 + x1) / 2, (y0 + y1) / 2)
+        elif obstacle.kind == "cylinder":
+            patch = Circle(tuple(obstacle.center), obstacle.radius, **style)
+            centre = tuple(obstacle.center)
+        else:
+            continue
+        artists.append(ax.add_patch(patch))
+        artists.append(ax.annotate(plain_text(obstacle.name), centre, ha="center", fontsize=7, color="#5a4326", zorder=6))
+    return artists
 
 
 def _objective_limits(values):
@@ -106,7 +131,9 @@ def plot_objective(search, *, axes):
         ax.set_xlabel(f"{plain_text(names[0])} (offset)")
         ax.set_ylabel(f"{plain_text(names[1])} (offset)")
         ax.set_title(
-            "smallest margin over the task (grey: a pose has an empty A_2; hatched: footprints too close)", fontsize=8
+            "smallest margin over the task (grey: a pose has an empty A_2, is out of reach or interferes;\n"
+            "hatched: footprints too close)",
+            fontsize=8,
         )
         ax.legend(loc="upper right", fontsize=8)
         return artists
@@ -163,7 +190,7 @@ def figure_deployment(deployment):
 
     fig, (ax, axm) = plt.subplots(2, 1, figsize=(8, 5.6), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     t = deployment.times
-    for s in (Status.FEASIBLE, Status.SLIPPING, Status.TIPPING, Status.INFEASIBLE):
+    for s in REPORT_ORDER:
         if s.label in deployment.sizes:
             ax.plot(t, deployment.sizes[s.label], ".-", color=STATUS_COLOURS[s], label=STATUS_TEXT[s], ms=4)
     bad = deployment.status != Status.FEASIBLE
