@@ -92,7 +92,9 @@ def test_moving_a_planar_base_moves_its_body_as_editing_the_file_by_hand(tmp_pat
     # The check can fail: with the bodies left behind, some classes differ.
     from dataclasses import replace
 
-    left_behind = replace(moved, bases=tuple(replace(b, body=o.body) for b, o in zip(moved.bases, robot.bases)))
+    left_behind = replace(
+        moved, bases=tuple(replace(b, body=o.body) for b, o in zip(moved.bases, robot.bases, strict=True))
+    )
     assert (mcdpr.evaluate(left_behind, poses).status != expected).sum() > 50
 
 

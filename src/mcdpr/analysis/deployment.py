@@ -16,10 +16,10 @@ import numpy as np
 import mcdpr.engine.planar as planar_engine
 from mcdpr.analysis.placement import evaluate_placements
 from mcdpr.analysis.workspace import class_summary, compute_planar_map, compute_volume_map
+from mcdpr.engine.conditions import compute_placement_conditions
 from mcdpr.model.placement import as_offsets, move_bases
 from mcdpr.model.robot import Robot
 from mcdpr.statics.platform import as_pose_array
-from mcdpr.engine.conditions import compute_placement_conditions
 from mcdpr.status import Status, classify_nd, with_conditions
 
 

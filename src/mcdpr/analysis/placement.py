@@ -13,11 +13,11 @@ from dataclasses import dataclass
 import numpy as np
 
 import mcdpr.engine.planar as planar_engine
+from mcdpr.engine.conditions import compute_placement_conditions
 from mcdpr.errors import PoseError
 from mcdpr.model.placement import as_offsets, move_bases, placement_coordinates
 from mcdpr.model.robot import Robot
 from mcdpr.statics.platform import as_pose_array
-from mcdpr.engine.conditions import compute_placement_conditions
 from mcdpr.status import CONDITION_CLASSES, STATUS_LABELS, classify_nd, with_conditions
 
 
