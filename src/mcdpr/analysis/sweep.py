@@ -167,7 +167,7 @@ class SweepSpec(_Spec):
     vary: dict[str, VaryValue] = Field(
         min_length=1,
         description="Numeric fields of the robot file, by their path (bases[0].cables[1].tension[1]), "
-        "and their values.",
+        "or a base's placement offset (bases[0].offset.x; spatial also .y, .yaw), and their values.",
     )
     sample: SampleSpec | None = Field(None, description="A sample of designs instead of the grid product.")
     task: str | None = Field(None, description="CSV of poses to hold (header x,y or the robot's pose columns).")
@@ -247,6 +247,41 @@ def with_values(data: dict, paths: tuple[tuple[str | int, ...], ...], values) ->
             node = child
         node[tokens[-1]] = float(value)
     return root
+
+
+def offset_target(robot: Robot, tokens: tuple[str | int, ...]) -> tuple[int, int] | None:
+    """``(base, coordinate)`` when ``tokens`` is ``bases[j].offset.<x|y|yaw>``: the offset base j
+    is moved by (`mcdpr.move_bases`), not a field of the file; None for any other path.
+
+    Raises `KeyError` naming the path for a base or coordinate the robot does not have."""
+    if len(tokens) < 3 or tokens[0] != "bases" or tokens[2] != "offset":
+        return None
+    from mcdpr.model.placement import placement_coordinates
+
+    names = placement_coordinates(robot)
+    j = tokens[1]
+    if not isinstance(j, int) or j >= len(robot.bases):
+        raise KeyError(_field_path(tokens[:2]))
+    if len(tokens) != 4 or tokens[3] not in names:
+        raise KeyError(f"{_field_path(tokens[:3])}.{'|'.join(names)}")
+    return j, names.index(tokens[3])
+
+
+def _offsets(robot: Robot, targets, values) -> np.ndarray:
+    from mcdpr.model.placement import placement_coordinates
+
+    offsets = np.zeros((len(robot.bases), len(placement_coordinates(robot))))
+    for (j, k), v in zip(targets, values, strict=True):
+        offsets[j, k] = v
+    return offsets
+
+
+def _moved(robot: Robot, targets, values) -> Robot:
+    if not targets:
+        return robot
+    from mcdpr.model.placement import move_bases
+
+    return move_bases(robot, _offsets(robot, targets, values))
 
 
 # --- the sweep ------------------------------------------------------------------------------------------
@@ -338,13 +373,39 @@ class Sweep:
         return h.hexdigest()
 
     def design_robot_data(self, i: int) -> dict:
-        """The robot file of design ``i`` as a mapping."""
-        return with_values(self.robot_data, self.paths, self.designs[i])
+        """The robot file of design ``i`` as a mapping (offsets applied: the bases' geometry
+        moved, as `mcdpr place` writes it)."""
+        is_offset, file_paths, targets = self._split
+        values = self.designs[i]
+        data = with_values(self.robot_data, file_paths, values[~is_offset])
+        if not is_offset.any():
+            return data
+        from mcdpr.model.placement import placed_mapping
+
+        robot = robot_from_dict(data, path=self.robot_path)
+        return placed_mapping(data, robot, _offsets(robot, targets, values[is_offset]))
 
     @cached_property
     def paths(self) -> tuple[tuple[str | int, ...], ...]:
         """The varied fields as parsed paths (`parse_field_path`)."""
         return tuple(parse_field_path(f) for f in self.fields)
+
+    @cached_property
+    def _split(self) -> tuple[np.ndarray, tuple, tuple[tuple[int, int], ...]]:
+        """Which varied fields are offsets (`offset_target`), the file paths, and the offsets'
+        ``(base, coordinate)``."""
+        targets = [offset_target(self.robot, t) for t in self.paths]
+        is_offset = np.array([t is not None for t in targets], dtype=bool)
+        file_paths = tuple(t for t, o in zip(self.paths, targets, strict=True) if o is None)
+        return is_offset, file_paths, tuple(o for o in targets if o is not None)
+
+    def design_robot(self, values: np.ndarray) -> Robot:
+        """The robot of one design: the file with ``values`` set at its fields, validated, then
+        its bases moved by the varied offsets (`mcdpr.move_bases`). Raises `RobotFileError`."""
+        is_offset, file_paths, targets = self._split
+        data = with_values(self.robot_data, file_paths, np.asarray(values)[~is_offset])
+        robot = robot_from_dict(data, path=self.robot_path)
+        return _moved(robot, targets, np.asarray(values)[is_offset])
 
 
 def _axis_values(spec, *, sampled: bool):
@@ -453,7 +514,7 @@ def sweep_from_dict(data: dict, *, path: str = "<sweep>") -> Sweep:
         except ValueError as error:
             raise SweepFileError(path, where, str(error)) from None
         try:
-            current = field_value(robot_data, tokens)
+            current = 0.0 if offset_target(robot, tokens) is not None else field_value(robot_data, tokens)
         except KeyError as error:
             raise SweepFileError(path, where, f"{robot_path} has no field {error.args[0]}") from None
         if isinstance(current, bool) or not isinstance(current, int | float):
@@ -542,9 +603,8 @@ def _map_summary(sweep: Sweep, robot: Robot) -> dict:
 
 def _design_metrics(sweep: Sweep, values: np.ndarray) -> tuple[list[float] | None, str]:
     """The metrics of one design (in `Sweep.metrics` order) and ``""``, or None and the reason."""
-    data = with_values(sweep.robot_data, sweep.paths, values)
     try:
-        robot = robot_from_dict(data, path=sweep.robot_path)
+        robot = sweep.design_robot(values)
     except RobotFileError as error:
         return None, f"{error.field}: {error.message}" if error.field else error.message
     out: list[float] = []
