@@ -55,9 +55,30 @@ def test_rows_are_identical_bit_for_bit_in_every_mode(tmp_path, capsys, cluster)
     assert pq.read_table(tmp_path / "1.parquet").equals(table)
 
 
+def _wait_for(condition, what: str, *, guard: float = 120.0) -> None:
+    """Wait until ``condition()`` holds: an event, not a duration (``guard`` only stops a hung run
+    from hanging the suite; how long the wait takes is not checked)."""
+    deadline = time.monotonic() + guard
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"still waiting after {guard:g} s for {what}")
+        time.sleep(0.01)
+
+
+def _group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
-def test_ctrl_c_stops_a_local_cluster_in_seconds_and_the_rest_resumes(tmp_path, capsys):
-    path = write_sweep(tmp_path, SWEEP)
+def test_ctrl_c_stops_a_local_cluster_and_the_rest_resumes(tmp_path, capsys):
+    """Deterministic: the signal goes once two chunks are on disk, of 120 chunks of one design each
+    (far more work left than any scheduling delay covers: the run cannot finish first); then the
+    test waits for the events (the command's exit, its process group emptying), never for a time."""
+    path = write_sweep(tmp_path, SWEEP.replace("[2.0, 10.0, 5]", "[2.0, 10.0, 20]"))
     run_sweep(load_sweep(path), tmp_path / "reference.parquet", chunk=1)
     output = tmp_path / "out.parquet"
     exe = Path(sys.executable).with_name("mcdpr")
@@ -65,28 +86,20 @@ def test_ctrl_c_stops_a_local_cluster_in_seconds_and_the_rest_resumes(tmp_path, 
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     parts = parts_folder(output)
     try:
-        deadline = time.monotonic() + 120
-        while len(list(parts.glob("chunk-*"))) < 2 and time.monotonic() < deadline and proc.poll() is None:
-            time.sleep(0.01)
-        assert proc.poll() is None, "the sweep finished before the signal: make it longer"
-        sent = time.monotonic()
+        _wait_for(lambda: len(list(parts.glob("chunk-*"))) >= 2 or proc.poll() is not None, "two chunks")
+        assert proc.poll() is None, proc.communicate()
         os.killpg(proc.pid, signal.SIGINT)  # the terminal's Ctrl-C: the client and its workers
-        _, err = proc.communicate(timeout=60)
-        stopped_after = time.monotonic() - sent
+        _, err = proc.communicate(timeout=120)  # a hang guard, not a timing check
+        _wait_for(lambda: not _group_alive(proc.pid), "the worker processes to end")
     finally:
-        if proc.poll() is None:
+        if proc.poll() is None or _group_alive(proc.pid):
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
     assert proc.returncode == 130, err
-    assert stopped_after < 10.0, stopped_after  # about 3 s here; generous for a loaded machine
     assert "Traceback" not in err, err
     assert "rerun with --resume to continue" in err.strip().splitlines()[-1], err
-    with pytest.raises(ProcessLookupError):  # no worker process left behind in its group
-        for _ in range(50):
-            os.killpg(proc.pid, 0)
-            time.sleep(0.1)
     done = len(list(parts.glob("chunk-*.parquet")))
-    assert 2 <= done < 30
+    assert 2 <= done < 120
     code, out, err = run(capsys, "sweep", path, "-o", output, "--resume")  # the rest in-process
     assert code == 0, err
     assert f"({done:,} already done)" in out

@@ -5,7 +5,9 @@ Thin layers over `mcdpr.analysis.sweep` and `mcdpr.viz.sweep`; heavy imports ins
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 
 from mcdpr.cli.common import EXIT_INTERRUPTED, positive_int
 from mcdpr.cli.long_work import Progress
@@ -58,7 +60,48 @@ def design_rate(sweep) -> float | None:
     return measure_rate(lambda n: evaluate_designs(sweep, 0, n), start=1, warm=1, limit=sweep.size)
 
 
+class _CtrlC:
+    """Ctrl-C during a sweep, never lost.
+
+    Python raises `KeyboardInterrupt` wherever the main thread happens to be, and where that is a
+    finaliser (dask's ``Future.__del__`` runs during garbage collection) the exception is printed
+    as "ignored" and the sweep runs on. So the handler also sets an event, and the progress
+    callback, which `run_sweep` calls after every finished chunk, raises it again there.
+    """
+
+    def __init__(self):
+        self.event = threading.Event()
+        self.previous = None
+
+    def _handle(self, signum, frame):
+        self.event.set()
+        raise KeyboardInterrupt
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            self.previous = signal.signal(signal.SIGINT, self._handle)
+        return self
+
+    def __exit__(self, *exc):
+        if self.previous is not None:
+            signal.signal(signal.SIGINT, self.previous)
+        return False
+
+    def checked(self, progress):
+        def call(done, total):
+            if self.event.is_set():
+                raise KeyboardInterrupt
+            progress(done, total)
+
+        return call
+
+
 def cmd_sweep(args) -> int:
+    with _CtrlC() as ctrl_c:
+        return _run(args, ctrl_c)
+
+
+def _run(args, ctrl_c: _CtrlC) -> int:
     from mcdpr.analysis.sweep import (
         design_count_text,
         in_process_runner,
@@ -70,12 +113,14 @@ def cmd_sweep(args) -> int:
     sweep = load_sweep(args.sweep)
     _check_output(args.output)
     elsewhere = "measured in this process" if args.workers or args.scheduler else ""
-    progress = SweepProgress(
-        sys.stderr,
-        poses_per_design=sweep.poses_per_design,
-        interval=args.progress_interval,
-        rate=design_rate(sweep),
-        hint=elsewhere,
+    progress = ctrl_c.checked(
+        SweepProgress(
+            sys.stderr,
+            poses_per_design=sweep.poses_per_design,
+            interval=args.progress_interval,
+            rate=design_rate(sweep),
+            hint=elsewhere,
+        )
     )
     mode = "in-process"
     try:
