@@ -79,8 +79,9 @@ def evaluate_placements(robot: Robot, offsets, poses) -> PlacementEvaluation:
         offsets[k]), poses)``. A planar point mass goes through the compiled kernel with
         per-placement base data (`mcdpr.engine.planar.placement_margins`: a grid of placements
         shares each base's per-pose work) and its geometric conditions through
-        `mcdpr.engine.conditions.compute_placement_conditions`; every other kind through
-        `mcdpr.evaluate` of each placed robot.
+        `mcdpr.engine.conditions.compute_placement_conditions`; every other kind through the
+        general kernel with every placed robot's statics in one batch
+        (`mcdpr.engine.general.margins_nd_many`) and the same conditions.
 
     Raises
     ------
@@ -110,21 +111,32 @@ def evaluate_placements(robot: Robot, offsets, poses) -> PlacementEvaluation:
         if robot.has_conditions:
             status = with_conditions(status, compute_placement_conditions(robot, offs, P))
         return PlacementEvaluation(offs, P, margin, cable_margin, status)
-    from mcdpr.analysis.evaluate import evaluate
+    from mcdpr.engine.general import margins_nd_many
 
-    margin = np.empty((K, N))
-    cable_margin = np.empty((K, N))
-    status = np.empty((K, N), dtype=np.int8)
-    tipping = np.empty((K, N)) if robot.has_friction else None
-    for k in range(K):
+    placed = [move_bases(robot, o) for o in offs]
+    try:
+        results = margins_nd_many(placed, P)
+    except PoseError:
+        _raise_exit_point(robot, offs, placed, P)
+        raise
+    margin = np.array([r.margin for r in results]).reshape(K, N)
+    cable_margin = np.array([r.cable_margin for r in results]).reshape(K, N)
+    tipping = np.array([r.tipping_margin for r in results]).reshape(K, N) if robot.has_friction else None
+    status = classify_nd(margin, cable_margin, tipping)
+    if robot.has_conditions:
+        status = with_conditions(status, compute_placement_conditions(robot, offs, P))
+    return PlacementEvaluation(offs, P, margin, cable_margin, status, tipping)
+
+
+def _raise_exit_point(robot: Robot, offs: np.ndarray, placed: list[Robot], P: np.ndarray) -> None:
+    """The error naming the placement in which a pose is on a cable exit point."""
+    from mcdpr.statics.platform import wrench_matrix_nd
+
+    for k, one in enumerate(placed):
         try:
-            ev = evaluate(move_bases(robot, offs[k]), P, clearance=False)
+            wrench_matrix_nd(one, P)
         except PoseError as error:
             raise PoseError(f"in placement {k} ({_describe(robot, offs[k])}): {error}") from None
-        margin[k], cable_margin[k], status[k] = ev.margin, ev.cable_margin, ev.status
-        if tipping is not None:
-            tipping[k] = ev.tipping_margin
-    return PlacementEvaluation(offs, P, margin, cable_margin, status, tipping)
 
 
 def _describe(robot: Robot, offset: np.ndarray) -> str:
@@ -470,32 +482,59 @@ def _refine(robot, space: _Space, task, x, score, *, min_margin, min_separation)
     """Compass search from ``x`` (score ``(objective, count)``): try ± one coordinate at a time,
     keep the best improvement, halve the step when nothing improves, from one grid spacing down
     to 1/`REFINE_DIVISIONS` of it. Returns ``(x, score, evaluated)``."""
+    xs, scores, evaluated = _refine_many(
+        robot, space, task, [x], [score], min_margin=min_margin, min_separation=min_separation
+    )
+    return xs[0], scores[0], evaluated
+
+
+def _refine_many(robot, space: _Space, task, starts, scores, *, min_margin, min_separation):
+    """`_refine` from several starts at once: each start's search is the same as on its own
+    (its own steps and scores), and the candidates of all of them are evaluated in one batch per
+    round (`_margins_at`), so the batch's per-call cost is paid once per round, not per start.
+    Returns ``(xs, scores, evaluated)``."""
+    xs = [np.array(x, dtype=float) for x in starts]
+    scores = list(scores)
     final_step = space.spacing / REFINE_DIVISIONS
-    step = space.spacing.copy()
+    steps = [space.spacing.copy() for _ in xs]
+    active = [True] * len(xs)
     evaluated = 0
-    while (step > final_step).any():
-        candidates = []
-        for d in range(len(x)):
-            if step[d] <= final_step[d]:
+    while any(active):
+        candidates, owner = [], []
+        for s, (x, step) in enumerate(zip(xs, steps, strict=True)):
+            if not active[s] or not (step > final_step).any():
+                active[s] = False
                 continue
-            for sign in (1.0, -1.0):
-                y = x.copy()
-                y[d] = np.clip(y[d] + sign * step[d], space.lo[d], space.hi[d])
-                if y[d] != x[d]:
-                    candidates.append(y)
+            mine = []
+            for d in range(len(x)):
+                if step[d] <= final_step[d]:
+                    continue
+                for sign in (1.0, -1.0):
+                    y = x.copy()
+                    y[d] = np.clip(y[d] + sign * step[d], space.lo[d], space.hi[d])
+                    if y[d] != x[d]:
+                        mine.append(y)
+            if not mine:
+                active[s] = False
+                continue
+            candidates += mine
+            owner += [s] * len(mine)
         if not candidates:
             break
         cand = np.array(candidates)
+        owner = np.array(owner)
         margin, allowed = _margins_at(robot, space, cand, task, min_separation)
         evaluated += int(allowed.sum())
         objective, count = _score(margin, min_margin)
         count = np.where(allowed, count, -1)
-        k = int(np.lexsort((-count, -objective))[0])
-        if allowed[k] and _better((objective[k], count[k]), score):
-            x, score = cand[k], (objective[k], count[k])
-        else:
-            step = step / 2
-    return x, score, evaluated
+        for s in np.unique(owner):
+            idx = np.flatnonzero(owner == s)
+            k = int(idx[np.lexsort((-count[idx], -objective[idx]))[0]])
+            if allowed[k] and _better((objective[k], count[k]), scores[s]):
+                xs[s], scores[s] = cand[k], (objective[k], count[k])
+            else:
+                steps[s] = steps[s] / 2
+    return xs, scores, evaluated
 
 
 def find_placement(
@@ -556,18 +595,19 @@ def find_placement(
             f"{robot.name}: no grid placement keeps the footprints {min_separation:g} m apart (bases[j].placement)"
         )
     order = np.lexsort((-grid_count, -grid_objective))
+    starts = [i for i in order[:4] if grid_allowed[i]]
+    xs, scores, more = _refine_many(
+        robot,
+        space,
+        task,
+        space.nodes(np.array(starts)),
+        [(grid_objective[i], grid_count[i]) for i in starts],
+        min_margin=min_margin,
+        min_separation=min_separation,
+    )
+    evaluated += more
     best_x, best_score = None, None
-    for i in [i for i in order[:4] if grid_allowed[i]]:
-        x, score, more = _refine(
-            robot,
-            space,
-            task,
-            space.nodes(np.array([i]))[0],
-            (grid_objective[i], grid_count[i]),
-            min_margin=min_margin,
-            min_separation=min_separation,
-        )
-        evaluated += more
+    for x, score in zip(xs, scores, strict=True):
         if best_score is None or _better(score, best_score):
             best_x, best_score = x, score
     offsets = space.offsets(best_x[None])[0]

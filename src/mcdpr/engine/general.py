@@ -1283,33 +1283,85 @@ def margins_nd(robot: Robot, poses, *, _face_ranks: bool = False) -> MarginsND:
     >>> bool((result.margin == result.cable_margin).all())  # a fixed frame: A_2 = A_1
     True
     """
+    P, _ = as_pose_array(robot, poses)
+    return margins_nd_many([robot], P, _face_ranks=_face_ranks)[0]
+
+
+def margins_nd_many(robots, poses, *, _face_ranks: bool = False) -> list[MarginsND]:
+    """`margins_nd` of each of K robots at the same N poses, with one kernel call per chunk of
+    the K·N pose-robot pairs.
+
+    The robots must share what the kernel takes once (tension limits, which base carries which
+    cable, R, the wrench scale, the tolerance): the placements of one robot do
+    (`mcdpr.model.placement`: a move changes only the bases' geometry, hence ``W`` and the base
+    rows, which the kernel takes per pose). Amortises the kernel's per-call cost, which for a
+    6-D platform is that of some hundred poses. Same numbers as `margins_nd` of each robot.
+    """
     from mcdpr.sets.general import compute_wrench_set_nd
     from mcdpr.sets.wrench_set import capacity_margin
 
-    P, _ = as_pose_array(robot, poses)
-    k = _margin_constants(robot)
-    R = robot.required_wrench_set
+    robots = list(robots)
+    first = robots[0]
+    P = np.ascontiguousarray(poses, dtype=np.float64)
+    N = len(P)
+    k = _margin_constants(first)
+    R = first.required_wrench_set
+    for other in robots[1:]:
+        lo, hi = other.tension_limits
+        t_min, t_max = first.tension_limits
+        same = (
+            np.array_equal(lo, t_min)
+            and np.array_equal(hi, t_max)
+            and np.array_equal(other.cable_base, first.cable_base)
+            and np.array_equal(other.required_wrench_set, R)
+            and other.characteristic_length == first.characteristic_length
+            and other.force_scale == first.force_scale
+            and other.has_friction == first.has_friction
+            and len(other.bases) == len(first.bases)
+        )
+        if not same:
+            raise ValueError("margins_nd_many takes robots that differ only in their bases' geometry")
     modes = k.modes
-    out = np.full((len(P), modes), np.nan)
-    codes = np.full((len(P), modes), _ROUTE_NOT_COVERED, dtype=np.int8)
-    for start in range(0, len(P), _CHUNK):
-        chunk = P[start : start + _CHUNK]
-        W, C, d, _, _ = _batch_statics(robot, chunk)  # PoseError on an exit point, also where not covered
-        if not k.covered:
-            continue
-        part = (out[start : start + len(chunk)], codes[start : start + len(chunk)])
-        if len(chunk) <= _SERIAL_CHUNK:
-            _margins_range(0, len(chunk), W, C, d, k.arrays, k.tol, modes, _face_ranks, *part)
-        else:
-            _margins_kernel(W, C, d, k.arrays, k.tol, modes, _face_ranks, *part)
+    out = np.full((len(robots) * N, modes), np.nan)
+    codes = np.full((len(robots) * N, modes), _ROUTE_NOT_COVERED, dtype=np.int8)
+    # Pairs (robot g, pose i) in order g * N + i, in chunks of about _CHUNK pairs.
+    per_chunk = max(1, _CHUNK // max(N, 1))
+    for g0 in range(0, len(robots), per_chunk):
+        group = robots[g0 : g0 + per_chunk]
+        for start in range(0, N, _CHUNK):
+            chunk = P[start : start + _CHUNK]
+            parts = [_batch_statics(r, chunk) for r in group]  # PoseError on an exit point, also where not covered
+            if not k.covered:
+                continue
+            for part in parts:
+                if not (np.array_equal(part[3], k.arrays[0]) and np.array_equal(part[4], k.arrays[1])):
+                    raise ValueError("margins_nd_many takes robots whose bases have the same rows")
+            W = np.ascontiguousarray(np.concatenate([part[0] for part in parts]))
+            C = np.ascontiguousarray(np.concatenate([part[1] for part in parts]))
+            d = np.ascontiguousarray(np.concatenate([part[2] for part in parts]))
+            n, pairs = len(chunk), len(W)
+            m = np.full((pairs, modes), np.nan)
+            c = np.full((pairs, modes), _ROUTE_NOT_COVERED, dtype=np.int8)
+            if pairs <= _SERIAL_CHUNK:
+                _margins_range(0, pairs, W, C, d, k.arrays, k.tol, modes, _face_ranks, m, c)
+            else:
+                _margins_kernel(W, C, d, k.arrays, k.tol, modes, _face_ranks, m, c)
+            for g in range(len(group)):
+                rows = (g0 + g) * N + start + np.arange(n)
+                out[rows], codes[rows] = m[g * n : (g + 1) * n], c[g * n : (g + 1) * n]
     sets = [(True, True), (False, False), (True, False)][:modes]
-    for i in np.flatnonzero((codes == _ROUTE_NOT_COVERED).any(axis=1)):
+    for j in np.flatnonzero((codes == _ROUTE_NOT_COVERED).any(axis=1)):
+        robot, i = robots[j // N], j % N
         for mode, (tipping, friction) in enumerate(sets):
-            if codes[i, mode] == _ROUTE_NOT_COVERED:
+            if codes[j, mode] == _ROUTE_NOT_COVERED:
                 ws = compute_wrench_set_nd(robot, P[i], tipping=tipping, friction=friction)
-                out[i, mode] = capacity_margin(ws, R)
-    tipping_margin = out[:, 2].copy() if modes == 3 else None
-    return MarginsND(out[:, 0].copy(), out[:, 1].copy(), tipping_margin, codes.max(axis=1))
+                out[j, mode] = capacity_margin(ws, R)
+    results = []
+    for k in range(len(robots)):
+        block, code = out[k * N : (k + 1) * N], codes[k * N : (k + 1) * N]
+        tipping_margin = block[:, 2].copy() if modes == 3 else None
+        results.append(MarginsND(block[:, 0].copy(), block[:, 1].copy(), tipping_margin, code.max(axis=1)))
+    return results
 
 
 __all__ = [
@@ -1320,5 +1372,6 @@ __all__ = [
     "PackedRobotND",
     "feasibility_status",
     "margins_nd",
+    "margins_nd_many",
     "pack_robot_nd",
 ]
