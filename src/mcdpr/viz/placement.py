@@ -6,7 +6,7 @@ import numpy as np
 
 from mcdpr.model.robot import Robot
 from mcdpr.status import REPORT_ORDER, Status
-from mcdpr.viz.plots import STATUS_COLOURS, STATUS_TEXT, plain_text, plot_robot
+from mcdpr.viz.plots import STATUS_COLOURS, STATUS_TEXT, legend_classes, plain_text, plot_robot
 
 
 def _task_points(ax, robot: Robot, poses, status, *, label="task"):
@@ -65,6 +65,13 @@ def plot_placed_robot(robot: Robot, poses, status, *, ax, workspace=None):
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
     points, handles = _task_points(ax, robot, np.asarray(poses), np.asarray(status))
+    if robot.dim == 2 and workspace is not None:
+        from matplotlib.patches import Patch
+
+        handles += [
+            Patch(color=STATUS_COLOURS[s], label=f"map: {STATUS_TEXT[s]}")
+            for s in legend_classes(robot.has_friction, robot.has_conditions)
+        ]
     return artists + points, handles
 
 
@@ -243,8 +250,7 @@ def write_deployment_animation(deployment, path, *, fps: int = 4):
 
     fig, ax = plt.subplots(figsize=(7, 4.6))
     cmap = ListedColormap([STATUS_COLOURS[s] for s in Status])
-    shown = [s for s in (Status.FEASIBLE, Status.SLIPPING, Status.TIPPING, Status.INFEASIBLE)]
-    shown = [s for s in shown if s != Status.SLIPPING or deployment.robot.has_friction]
+    shown = legend_classes(deployment.robot.has_friction, deployment.robot.has_conditions)
 
     def draw(k):
         ax.clear()
@@ -276,15 +282,18 @@ def write_deployment_animation(deployment, path, *, fps: int = 4):
         ax.legend(
             handles=[Patch(color=STATUS_COLOURS[s], label=STATUS_TEXT[s]) for s in shown],
             loc="upper center",
-            bbox_to_anchor=(0.5, -0.13),
-            ncol=len(shown),
+            bbox_to_anchor=(0.5, -0.15),
+            ncol=min(len(shown), 3),
             fontsize=8,
             frameon=False,
         )
-        fig.tight_layout()
         return []
 
-    animation = FuncAnimation(fig, draw, frames=len(deployment.times), blit=False)
+    # One layout for every frame (the frames differ only in their contents): a layout per frame
+    # would render each frame once more.
+    draw(0)
+    fig.tight_layout()
+    animation = FuncAnimation(fig, draw, frames=len(deployment.times), init_func=lambda: [], blit=False)
     fmt = str(path).lower().rsplit(".", 1)[-1]
     writer = FFMpegWriter(fps=fps) if fmt == "mp4" else PillowWriter(fps=fps)
     from mcdpr._files import write_atomically
