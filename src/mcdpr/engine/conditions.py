@@ -1168,6 +1168,10 @@ def _placements_kernel(
     obj_box,
     wedge,
     outline,
+    hull_kind,
+    hull_normals,
+    hull_offsets,
+    hull_plane,
     pair_shared,
     code,
 ):
@@ -1181,6 +1185,8 @@ def _placements_kernel(
     for c in prange((total + chunk - 1) // chunk):
         ends = np.empty((q, dim))
         moved = np.empty((max(outline.shape[0], 1), 2))
+        rotation = np.eye(3)
+        local = np.empty(3)
         out = np.empty(5)
         for i in range(c * chunk, min(total, (c + 1) * chunk)):
             k = i // n
@@ -1206,9 +1212,15 @@ def _placements_kernel(
                 obj_box[k],
                 wedge,
                 outline,
+                hull_kind,
+                hull_normals,
+                hull_offsets,
+                hull_plane,
                 pair_shared[k],
                 ends,
                 moved,
+                rotation,
+                local,
                 out,
             )
             code[k, p] = np.int8(out[0])
@@ -1273,6 +1285,10 @@ def compute_placement_conditions(robot: Robot, offsets: np.ndarray, poses) -> np
         np.ascontiguousarray(box),
         np.zeros_like(packed.wedge),
         packed.outline,
+        packed.hull_kind,
+        packed.hull_normals,
+        packed.hull_offsets,
+        packed.hull_plane,
         np.ascontiguousarray(shared),
         code,
     )
