@@ -92,7 +92,9 @@ def _obstacles_from_above(robot: Robot, ax):
         else:
             continue
         artists.append(ax.add_patch(patch))
-        artists.append(ax.annotate(plain_text(obstacle.name), centre, ha="center", fontsize=7, color="#5a4326", zorder=6))
+        artists.append(
+            ax.annotate(plain_text(obstacle.name), centre, ha="center", fontsize=7, color="#5a4326", zorder=6)
+        )
     return artists
 
 
