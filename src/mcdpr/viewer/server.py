@@ -68,7 +68,9 @@ def process(state: ViewerState, messages: list[str], *, pose: bool = True) -> li
         except ChangeError as error:
             rejected.append({"seq": seq, "field": error.field, "message": str(error)})
     if changed:
+        applied = time.perf_counter()
         frame = state.frame(pose=pose)
+        frame.header["stages"]["apply_ms"] = 1000 * (applied - start)
         frame.header.update(seq=last_seq, rejected=rejected, accepted=accepted, batch=len(messages))
         frame.header["server_seconds"] = time.perf_counter() - start
         replies.append(frame.encode())
@@ -141,6 +143,7 @@ def _seq_of(batch: list[str]):
 def _first_frame(state: ViewerState):
     frame = state.frame()
     frame.header.update(seq=0, rejected=[], accepted=[], batch=0, server_seconds=frame.header["map_seconds"])
+    frame.header["stages"]["apply_ms"] = 0.0
     return frame
 
 

@@ -49,8 +49,10 @@ import yaml
 
 import mcdpr
 from mcdpr.analysis.workspace import default_bounds, default_bounds_nd
+from mcdpr.engine.conditions import REASON_CABLE, apply_conditions
 from mcdpr.errors import McdprError
-from mcdpr.model.robot import Robot
+from mcdpr.model.placement import placed_mapping, placement_coordinates
+from mcdpr.model.robot import Obstacle, Robot
 from mcdpr.status import Status, classify, classify_nd
 
 PLANAR_RESOLUTION = (300, 200)
@@ -124,24 +126,6 @@ def base_position(base: dict) -> list[float]:
     return [float(v) for v in contacts[:, :2].mean(axis=0)]
 
 
-def _moved_base(base: dict, target: list[float]) -> dict:
-    """The base moved rigidly along the ground so that its position control reads ``target``."""
-    shift = np.array(target) - np.array(base_position(base))
-
-    def moved(point):
-        out = [float(v) for v in point]
-        for k, s in enumerate(shift):
-            out[k] += float(s)
-        return out
-
-    base = copy.deepcopy(base)
-    base["contacts"] = [moved(c) for c in base["contacts"]]
-    base["center_of_mass"] = moved(base["center_of_mass"])
-    for cable in base["cables"]:
-        cable["exit_point"] = moved(cable["exit_point"])
-    return base
-
-
 @dataclass
 class Frame:
     """What the page draws after a batch of changes: a JSON header and named arrays."""
@@ -152,6 +136,7 @@ class Frame:
     def encode(self) -> bytes:
         """One binary message: header length (uint32 LE), the header (JSON, padded to 4 bytes),
         then each array at a 4-byte-aligned offset given in ``header["arrays"]``."""
+        start = time.perf_counter()
         blobs, layout, offset = [], [], 0
         for name, array in self.arrays:
             data = np.ascontiguousarray(array).tobytes()
@@ -160,6 +145,7 @@ class Frame:
             blobs.append(data + b"\0" * pad)
             offset += len(data) + pad
         header = dict(self.header, arrays=layout)
+        header.setdefault("stages", {})["arrays_ms"] = 1000 * (time.perf_counter() - start)
         text = json.dumps(header, allow_nan=False).encode()
         text += b" " * ((-len(text)) % 4)
         return len(text).to_bytes(4, "little") + text + b"".join(blobs)
@@ -203,6 +189,8 @@ class ViewerState:
         """Validate a whole robot (a load) and reset the view around it."""
         robot = mcdpr.robot_from_dict(data, path=name)
         self.data, self.robot, self.name = data, robot, name
+        self._version = getattr(self, "_version", 0) + 1
+        self._maps = None
         self.mode = "classes"
         self.pose = None
         self.orientation = [0.0] * (robot.pose_dim - robot.dim)
@@ -230,6 +218,7 @@ class ViewerState:
         except McdprError as error:
             raise ChangeError(field, str(error)) from None
         self.data, self.robot = data, robot
+        self._version += 1
 
     def robot_text(self) -> str:
         """The edited robot as the text of a robot file (YAML)."""
@@ -288,7 +277,7 @@ class ViewerState:
                 self._edit_robot(lambda d: d["bases"][j].__setitem__("mass", mass), name)
             else:
                 target = _numbers(value, name, count=robot.dim - 1)
-                self._edit_robot(lambda d: d["bases"].__setitem__(j, _moved_base(d["bases"][j], target)), name)
+                self._edit_robot(lambda d: self._move_base(d, j, target), name)
         elif m := _CABLE_FIELD.match(name):
             j, i, what = int(m.group(1)), int(m.group(2)), m.group(3)
             self._check_index(name, j, i)
@@ -323,6 +312,18 @@ class ViewerState:
         else:
             raise ChangeError(name, f"unknown field {name[:60]!r}")
 
+    def _move_base(self, data: dict, j: int, target: list[float]) -> dict:
+        """``data`` with base ``j`` moved rigidly along the ground (body, contacts, centre of
+        gravity, exit points: `mcdpr.model.placement.placed_mapping`) so that its position
+        control reads ``target``."""
+        robot = self.robot
+        offsets = np.zeros((len(robot.bases), len(placement_coordinates(robot))))
+        offsets[j, : len(target)] = np.array(target) - np.array(base_position(data["bases"][j]))
+        moved = placed_mapping(data, robot, offsets)
+        data.clear()
+        data.update(moved)
+        return data
+
     def _check_index(self, name: str, j: int, i: int | None = None) -> None:
         bases = self.data["bases"]
         if j >= len(bases) or (i is not None and i >= len(bases[j]["cables"])):
@@ -335,8 +336,15 @@ class ViewerState:
 
         With ``pose=False`` the pose's analysis is left out (``{"pose": ..., "pending": True}``), to
         be sent after the map (`pose_analysis`): the map does not wait for the pose's LPs.
+
+        The map is computed again only when the robot or the map's ranges, resolution, slices or
+        orientation changed: a new pose, the other display mode or a rejected change reuse it.
+        ``header["stages"]`` says what this frame cost (ms): ``engine`` (the map, 0 when reused),
+        ``classes`` (the class areas), ``robot`` (the robot's drawing data), ``arrays`` (the
+        binary arrays; added by `Frame.encode`) and whether the map was ``reused``.
         """
         robot = self.robot
+        start = time.perf_counter()
         header = {
             "robot": self._robot_json(),
             "view": {
@@ -348,19 +356,44 @@ class ViewerState:
                 "orientation": list(self.orientation),
             },
             "name": self.name,
+            "classes_shown": self._classes_shown(),
         }
+        robot_ms = 1000 * (time.perf_counter() - start)
+        key = (self._version, tuple(self.x_range), tuple(self.y_range), tuple(self.resolution))
+        key += (tuple(self.slices), tuple(self.orientation))
+        reused = self._maps is not None and self._maps["key"] == key
+        if not reused:
+            self._maps = self._planar_map() if robot.dim == 2 else self._slices()
+            self._maps["key"] = key
+        maps = self._maps
         frame = Frame(header)
-        start = time.perf_counter()
-        if robot.dim == 2:
-            self._planar_map(frame)
-        else:
-            self._slices(frame)
-        header["map_seconds"] = time.perf_counter() - start
+        header.update(maps["header"])
+        for name, array in maps["arrays"]:
+            if name != "margin" or self.mode == "margin":
+                frame.arrays.append((name, array))
+        engine_ms = 0.0 if reused else maps["engine_ms"]
+        header["map_seconds"] = engine_ms / 1000
+        header["stages"] = {
+            "engine_ms": engine_ms,
+            "classes_ms": 0.0 if reused else maps["classes_ms"],
+            "robot_ms": robot_ms,
+            "reused": reused,
+        }
         if self.pose is None:
             header["pose"] = None
         else:
             header["pose"] = self._pose_json() if pose else {"pose": list(self.pose), "pending": True}
         return frame
+
+    def _classes_shown(self) -> list[dict]:
+        """The classes this robot can have, worst first, with their colours (the map's legend)."""
+        from mcdpr.status import CONDITION_CLASSES, SEVERITY
+        from mcdpr.viz.plots import STATUS_COLOURS, STATUS_TEXT
+
+        robot = self.robot
+        shown = [s for s in SEVERITY if (s != Status.SLIPPING or robot.has_friction)]
+        shown = [s for s in shown if s not in CONDITION_CLASSES or robot.has_conditions]
+        return [{"code": int(s), "label": s.label, "colour": STATUS_COLOURS[s], "text": STATUS_TEXT[s]} for s in shown]
 
     def workspace_map(self):
         """The planar map of the current robot and view (`mcdpr.compute_workspace`)."""
@@ -370,27 +403,31 @@ class ViewerState:
             return mcdpr.compute_workspace(robot, **kwargs)
         return mcdpr.compute_planar_map(robot, orientation=self.orientation or None, **kwargs)
 
-    def _planar_map(self, frame: Frame) -> None:
+    def _planar_map(self) -> dict:
+        start = time.perf_counter()
         wmap = self.workspace_map()
-        frame.header["map"] = {"extent": list(wmap.extent), "shape": list(wmap.status.shape)}
-        frame.header["classes"] = wmap.summary()
-        frame.arrays.append(("status", wmap.status.astype(np.uint8)))
+        engine_ms = 1000 * (time.perf_counter() - start)
+        header = {"map": {"extent": list(wmap.extent), "shape": list(wmap.status.shape)}, "classes": wmap.summary()}
+        arrays = [("status", wmap.status.astype(np.uint8))]
         if wmap.margin is None:
-            frame.header["map"]["margin"] = None
-            return
-        finite = wmap.margin[np.isfinite(wmap.margin)]
-        frame.header["map"]["margin"] = {
-            "min": float(finite.min()) if finite.size else 0.0,
-            "max": float(finite.max()) if finite.size else 0.0,
-            "empty_cells": int(np.isneginf(wmap.margin).sum()),
-        }
-        if self.mode == "margin":
-            frame.arrays.append(("margin", wmap.margin.astype(np.float32)))
+            header["map"]["margin"] = None
+        else:
+            finite = wmap.margin[np.isfinite(wmap.margin)]
+            header["map"]["margin"] = {
+                "min": float(finite.min()) if finite.size else 0.0,
+                "max": float(finite.max()) if finite.size else 0.0,
+                "empty_cells": int(np.isneginf(wmap.margin).sum()),
+            }
+            arrays.append(("margin", wmap.margin.astype(np.float32)))
+        classes_ms = 1000 * (time.perf_counter() - start) - engine_ms
+        return {"header": header, "arrays": arrays, "engine_ms": engine_ms, "classes_ms": classes_ms}
 
-    def _slices(self, frame: Frame) -> None:
+    def _slices(self) -> dict:
         robot = self.robot
-        slices = []
+        slices, arrays, engine_ms = [], [], 0.0
+        start = time.perf_counter()
         for k, z in enumerate(self.slices):
+            t = time.perf_counter()
             wmap = mcdpr.compute_slice(
                 robot,
                 z=z,
@@ -399,10 +436,12 @@ class ViewerState:
                 resolution=self.resolution,
                 orientation=self.orientation or None,
             )
+            engine_ms += 1000 * (time.perf_counter() - t)
             slices.append({"z": z, "extent": list(wmap.extent), "shape": list(wmap.status.shape)})
             slices[-1]["classes"] = wmap.summary()
-            frame.arrays.append((f"slice{k}", wmap.status.astype(np.uint8)))
-        frame.header["slices"] = slices
+            arrays.append((f"slice{k}", wmap.status.astype(np.uint8)))
+        classes_ms = 1000 * (time.perf_counter() - start) - engine_ms
+        return {"header": {"slices": slices}, "arrays": arrays, "engine_ms": engine_ms, "classes_ms": classes_ms}
 
     def _robot_json(self) -> dict:
         robot = self.robot
@@ -418,12 +457,14 @@ class ViewerState:
                     "center_of_mass": base.center_of_mass.tolist(),
                     "contacts": base.contacts.tolist(),
                     "support": np.asarray(support).tolist(),
+                    "body": None if base.body is None else _obstacle_json(base.body),
                     "cables": [
                         {
                             "name": c.name,
                             "exit_point": c.exit_point.tolist(),
                             "tension": [c.t_min, c.t_max],
                             "attachment": None if c.attachment is None else c.attachment.tolist(),
+                            "length": None if c.length is None else list(c.length),
                         }
                         for c in base.cables
                     ],
@@ -437,6 +478,8 @@ class ViewerState:
             "end_effector_mass": robot.end_effector_mass,
             "required_wrench_set": robot.required_wrench_set.tolist(),
             "models_slip": robot.has_friction,
+            "models_conditions": robot.has_conditions,
+            "obstacles": [_obstacle_json(o) for o in robot.obstacles],
             "bases": bases,
         }
 
@@ -454,6 +497,21 @@ class ViewerState:
                 out.update(self._general_pose(pose))
         except McdprError as error:  # e.g. a pose on a cable exit point
             out["error"] = str(error)
+            return out
+        out["wrench_status"] = out["status"]
+        out["condition"] = None
+        codes, found = apply_conditions(robot, pose[None, :], np.array([Status[out["status"].upper()]], np.int8))
+        if found is not None:  # the one rule of `mcdpr evaluate` and `mcdpr aws`
+            out["status"] = Status(int(codes[0])).label
+            cable, kind, index = (int(v) for v in found.culprit[0])
+            owner = [(j, i) for j, b in enumerate(robot.bases) for i in range(len(b.cables))]
+            out["condition"] = {
+                "holds": bool(found.code[0]),
+                "reason": found.reason(robot, 0),
+                "clearance": _finite(found.clearance[0]),
+                "cable": list(owner[cable]) if cable >= 0 else None,
+                "other_cable": list(owner[index]) if kind == REASON_CABLE and index >= 0 else None,
+            }
         return out
 
     def _planar_pose(self, pose: np.ndarray) -> dict:
@@ -508,6 +566,20 @@ class ViewerState:
             "reason": "",
             "tensions": None,
         }
+
+
+def _obstacle_json(obstacle: Obstacle) -> dict:
+    """An obstacle or a base's body as the page draws it: its kind, name and geometry (m)."""
+    out = {"name": obstacle.name, "kind": obstacle.kind}
+    if obstacle.vertices is not None:
+        out["vertices"] = obstacle.vertices.tolist()
+    if obstacle.kind == "box":
+        out["lower"], out["upper"] = obstacle.lower.tolist(), obstacle.upper.tolist()
+    if obstacle.kind == "cylinder":
+        out["center"], out["radius"] = obstacle.center.tolist(), float(obstacle.radius)
+    if obstacle.kind in ("cylinder", "prism"):
+        out["height"] = float(obstacle.height)
+    return out
 
 
 def _planar_a2(robot: Robot, pose):

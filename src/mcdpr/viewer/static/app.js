@@ -3,10 +3,27 @@
 // is newer than the one on screen.
 "use strict";
 
-const COLOURS = { 0: [214, 39, 40], 1: [31, 95, 191], 2: [44, 160, 44], 3: [255, 159, 28] };
-const LABELS = { 0: "infeasible", 1: "tipping", 2: "feasible", 3: "slipping" };
-const ORDER = ["feasible", "slipping", "tipping", "infeasible"];
-const CODE = { infeasible: 0, tipping: 1, feasible: 2, slipping: 3 };
+// The classes come with every frame (header.classes_shown: code, label, colour, worst first), from
+// mcdpr.status and mcdpr.viz.plots.STATUS_COLOURS, so that the page and the figures agree.
+const COLOURS = {}; // code -> [r, g, b]
+const CODE = {}; // label -> code
+let shownClasses = []; // best first, as the command line reports them
+// Opacity of each class over the planar map's white and over the 3-D slices (by label).
+const PLANAR_ALPHA = { infeasible: 110, tipping: 150, feasible: 160, slipping: 160, out_of_reach: 150, interference: 150 };
+const SLICE_ALPHA = { infeasible: 28, tipping: 150, feasible: 185, slipping: 170, out_of_reach: 100, interference: 120 };
+const OBSTACLE_FILL = "#c8b08a", OBSTACLE_EDGE = "#5a4326"; // as mcdpr.viz.plots.plot_obstacles
+const BODY_FILL = "#dcdcdcd0", BODY_EDGE = "#333";
+
+function learnClasses(h) {
+  shownClasses = h.classes_shown.slice().reverse();
+  for (const c of h.classes_shown) {
+    const hex = c.colour.replace("#", "");
+    COLOURS[c.code] = [0, 2, 4].map((k) => parseInt(hex.slice(k, k + 2), 16));
+    CODE[c.label] = c.code;
+  }
+}
+
+function classColour(label) { return `rgb(${(COLOURS[CODE[label]] || [128, 128, 128]).join(",")})`; }
 
 const canvas = document.getElementById("scene");
 const ctx = canvas.getContext("2d");
@@ -112,6 +129,7 @@ function receive(next) {
   if (!h.pose) lastPose = null;
   else if (!h.pose.pending) lastPose = h.pose;
   viewer.header = h;
+  learnClasses(h);
   for (const f of h.accepted) delete viewer.errors[f];
   if (h.accepted.length) delete viewer.errors.change; // a message about no control in particular
   for (const r of h.rejected) viewer.errors[r.field || "change"] = r.message;
@@ -171,8 +189,8 @@ function pixels(role, nx, ny) {
 
 function classImage(role, status, nx, ny, alpha) {
   const { canvas, context, image, words } = pixels(role, nx, ny);
-  const lut = new Uint32Array(4);
-  for (let c = 0; c < 4; c++) lut[c] = rgba(COLOURS[c], alpha[c]);
+  const lut = new Uint32Array(256); // codes the robot cannot have stay transparent
+  for (const [label, code] of Object.entries(CODE)) lut[code] = rgba(COLOURS[code], alpha[label]);
   for (let i = 0; i < ny; i++) {
     const row = (ny - 1 - i) * nx; // image row 0 is the top: the largest y
     const src = i * nx;
@@ -226,13 +244,13 @@ function buildImages() {
     if (h.view.mode === "margin" && frame.arrays.margin) {
       mapImage = marginImage("map", frame.arrays.margin, nx, ny, h.map.margin.min, h.map.margin.max);
     } else {
-      mapImage = classImage("map", frame.arrays.status, nx, ny, { 0: 110, 1: 150, 2: 160, 3: 160 });
+      mapImage = classImage("map", frame.arrays.status, nx, ny, PLANAR_ALPHA);
     }
     sliceImages = [];
   } else {
     mapImage = null;
     sliceImages = h.slices.map((s, k) => classImage("slice" + k, frame.arrays["slice" + k], s.shape[1], s.shape[0],
-      { 0: 28, 1: 150, 2: 185, 3: 170 }));
+      SLICE_ALPHA));
   }
 }
 
@@ -301,22 +319,49 @@ function drawPlanar() {
   const shown = shownPose(h);
   const tipping = new Set(shown && shown.tipping_bases ? shown.tipping_bases : []);
   const target = shown ? shown.pose : null;
-  // cables
+  for (const o of robot.obstacles) { // hatched, named, as in the figures
+    const path = () => {
+      ctx.beginPath();
+      o.vertices.forEach((q, k) => (k ? ctx.lineTo(T.px(q[0]), T.py(q[1])) : ctx.moveTo(T.px(q[0]), T.py(q[1]))));
+      ctx.closePath();
+    };
+    path();
+    ctx.fillStyle = OBSTACLE_FILL; ctx.fill();
+    ctx.save(); path(); ctx.clip(); hatch(T, o.vertices); ctx.restore();
+    path(); ctx.strokeStyle = OBSTACLE_EDGE; ctx.lineWidth = 1.5 * u; ctx.stroke();
+    const top = Math.max(...o.vertices.map((q) => q[1]));
+    const mid = o.vertices.reduce((a, q) => a + q[0], 0) / o.vertices.length;
+    ctx.font = `${12 * u}px system-ui, sans-serif`;
+    label(o.name, T.px(mid) - ctx.measureText(o.name).width / 2, T.py(top) - 4 * u, OBSTACLE_EDGE);
+  }
+  // cables; the one the conditions name is drawn thick, in the colour of its class
+  const cond = shown && shown.condition && shown.condition.holds ? shown.condition : null;
+  const named = (j, i, which) => which && which[0] === j && which[1] === i;
   if (target) {
-    for (const b of robot.bases) for (const c of b.cables) {
-      ctx.strokeStyle = "#111"; ctx.lineWidth = 1.2 * u;
+    robot.bases.forEach((b, j) => b.cables.forEach((c, i) => {
+      const hit = cond && (named(j, i, cond.cable) || named(j, i, cond.other_cable));
+      ctx.strokeStyle = hit ? classColour(shown.status) : "#111";
+      ctx.lineWidth = (hit ? 3.5 : 1.2) * u;
+      ctx.setLineDash(hit ? [8 * u, 4 * u] : []);
       ctx.beginPath(); ctx.moveTo(T.px(c.exit_point[0]), T.py(c.exit_point[1]));
       ctx.lineTo(T.px(target[0]), T.py(target[1])); ctx.stroke();
-    }
+      ctx.setLineDash([]);
+    }));
   }
   robot.bases.forEach((b, j) => {
     const box = baseBox(T, b, ground);
-    ctx.fillStyle = b.fixed ? "#c8c8c8d0" : "#dcdcdcd0";
-    ctx.strokeStyle = tipping.has(j) ? "#d62728" : "#333";
+    ctx.fillStyle = b.fixed ? "#c8c8c8d0" : BODY_FILL;
+    ctx.strokeStyle = tipping.has(j) ? "#d62728" : BODY_EDGE;
     ctx.lineWidth = (tipping.has(j) ? 3 : 1.5) * u;
-    ctx.fillRect(box.x0, box.y0, box.x1 - box.x0, box.y1 - box.y0);
-    ctx.strokeRect(box.x0, box.y0, box.x1 - box.x0, box.y1 - box.y0);
-    for (const c of b.cables) { // masts
+    if (b.body) { // the base's own outline, which cables must not cross
+      ctx.beginPath();
+      b.body.vertices.forEach((q, k) => (k ? ctx.lineTo(T.px(q[0]), T.py(q[1])) : ctx.moveTo(T.px(q[0]), T.py(q[1]))));
+      ctx.closePath(); ctx.fill(); ctx.stroke();
+    } else {
+      ctx.fillRect(box.x0, box.y0, box.x1 - box.x0, box.y1 - box.y0);
+      ctx.strokeRect(box.x0, box.y0, box.x1 - box.x0, box.y1 - box.y0);
+    }
+    if (!b.body) for (const c of b.cables) { // masts
       const ax = T.px(c.exit_point[0]);
       ctx.strokeStyle = "#555"; ctx.lineWidth = 2.5 * u;
       ctx.beginPath(); ctx.moveTo(Math.min(Math.max(ax, box.x0), box.x1), box.y0);
@@ -349,6 +394,17 @@ function drawPlanar() {
     ctx.beginPath(); ctx.arc(px, py, 5 * u, 0, 2 * Math.PI); ctx.fill(); ctx.stroke();
     label("P", px + 7 * u, py - 7 * u, "#000");
   }
+}
+
+function hatch(T, vertices) {
+  // Diagonal lines over the bounding box of a polygon (the caller clips to it).
+  const u = T.dpr;
+  const xs = vertices.map((q) => T.px(q[0])), ys = vertices.map((q) => T.py(q[1]));
+  const x0 = Math.min(...xs), x1 = Math.max(...xs), y0 = Math.min(...ys), y1 = Math.max(...ys);
+  ctx.strokeStyle = OBSTACLE_EDGE; ctx.lineWidth = 0.8 * u;
+  ctx.beginPath();
+  for (let d = -(y1 - y0); d < x1 - x0; d += 6 * u) { ctx.moveTo(x0 + d, y1); ctx.lineTo(x0 + d + (y1 - y0), y0); }
+  ctx.stroke();
 }
 
 function label(text, x, y, colour) {
@@ -395,8 +451,11 @@ function spatialProjection(h) {
   const pts = [[x0, y0], [x1, y1], ...h.robot.bases.flatMap((b) => b.support.map((q) => [q[0], q[1]]))];
   const [bx0, bx1] = [Math.min(...pts.map((q) => q[0])), Math.max(...pts.map((q) => q[0]))];
   const [by0, by1] = [Math.min(...pts.map((q) => q[1])), Math.max(...pts.map((q) => q[1]))];
-  const centre = [(bx0 + bx1) / 2, (by0 + by1) / 2, top / 2];
-  const radius = 0.5 * Math.hypot(bx1 - bx0, by1 - by0, top);
+  let centre = [(bx0 + bx1) / 2, (by0 + by1) / 2, top / 2];
+  let radius = 0.5 * Math.hypot(bx1 - bx0, by1 - by0, top);
+  // While something is dragged the framing stays put, so that the point under the pointer
+  // stays under it (moving a base or a post would otherwise re-centre the view).
+  if (drag && drag.framing) ({ centre, radius } = drag.framing);
   const W = canvas.width, H = canvas.height;
   const s = camera.zoom * 0.95 * Math.min(W, H) / (2 * radius);
   const ca = Math.cos(camera.az), sa = Math.sin(camera.az), ce = Math.cos(camera.el), se = Math.sin(camera.el);
@@ -406,14 +465,14 @@ function spatialProjection(h) {
     const u = ca * X + sa * Y, d = -sa * X + ca * Y;
     return [cx + s * u, cy - s * (Z * ce + d * se), d * ce - Z * se];
   };
-  // The ground point z = 0 under a canvas pixel (the inverse of P on that plane).
-  const ground = (px, py) => {
+  // The point of the horizontal plane at height z under a canvas pixel (the inverse of P there).
+  const plane = (px, py, z) => {
     const u = (px - cx) / s;
-    const v = (cy - py) / s + centre[2] * ce; // Z = -centre[2] on the ground
-    const d = v / se;
+    const d = ((cy - py) / s - (z - centre[2]) * ce) / se;
     return [ca * u - sa * d + centre[0], sa * u + ca * d + centre[1]];
   };
-  return { P, ground, s, ca, sa, ce, se, cx, cy, centre };
+  const ground = (px, py) => plane(px, py, 0);
+  return { P, plane, ground, s, ca, sa, ce, se, cx, cy, centre, radius };
 }
 
 function poly3(points, fill, stroke, width) {
@@ -470,6 +529,9 @@ function drawSpatial() {
     const lc = V.P(c);
     label(b.name + (b.fixed ? " (fixed)" : ""), lc[0], lc[1] + 16 * u, "#000");
   });
+  // obstacles and base bodies: translucent solids, edges, names
+  for (const o of h.robot.obstacles) solid3(V, o, OBSTACLE_FILL + "70", OBSTACLE_EDGE, o.name);
+  h.robot.bases.forEach((b) => { if (b.body) solid3(V, b.body, "#b4b4b450", "#555", ""); });
   // slices, lowest first when seen from above
   const order = h.slices.map((s, k) => k).sort((a, b) => (h.slices[a].z - h.slices[b].z) * Math.sign(V.se || 1));
   for (const k of order) {
@@ -488,12 +550,12 @@ function drawSpatial() {
   }
   // legend of the slices
   ctx.setTransform(1, 0, 0, 1, 0, 0);
-  const entries = ORDER.filter((n) => n !== "slipping" || h.robot.models_slip);
+  const entries = shownClasses.map((c) => c.label);
   entries.forEach((name, k) => {
     const c = COLOURS[CODE[name]];
-    ctx.fillStyle = `rgba(${c.join(",")}, ${name === "infeasible" ? 0.25 : 0.8})`;
+    ctx.fillStyle = `rgba(${c.join(",")}, ${Math.max(0.25, SLICE_ALPHA[name] / 255)})`;
     ctx.fillRect(12 * u, (12 + 18 * k) * u, 12 * u, 12 * u);
-    label(name + (name === "infeasible" ? " (faint)" : ""), 30 * u, (22 + 18 * k) * u, "#000");
+    label(name + (SLICE_ALPHA[name] < 64 ? " (faint)" : ""), 30 * u, (22 + 18 * k) * u, "#000");
   });
   label(`slices at orientation (${h.view.orientation.join(", ") || "—"}) rad`, 12 * u, (26 + 18 * entries.length) * u, "#333");
   // cables to the platform
@@ -506,13 +568,23 @@ function drawSpatial() {
     return [0, 1, 2].map((r) => target[r] + R[r][0] * a[0] + R[r][1] * a[1] + R[r][2] * a[2]);
   };
   const platform = [];
-  h.robot.bases.forEach((b) => b.cables.forEach((c) => {
+  const cond = shown && shown.condition && shown.condition.holds ? shown.condition : null;
+  const named = (j, i, which) => which && which[0] === j && which[1] === i;
+  h.robot.bases.forEach((b, j) => b.cables.forEach((c, i) => {
     const e = V.P(c.exit_point);
     const foot = V.P([c.exit_point[0], c.exit_point[1], 0]);
     line3(foot, e, "#555", 2.5);
     const a = attach(c);
-    if (a) { line3(e, V.P(a), "#111", 1.2); platform.push(a); }
-    ctx.fillStyle = "#000"; ctx.fillRect(e[0] - 3 * u, e[1] - 3 * u, 6 * u, 6 * u);
+    if (a) {
+      const hit = cond && (named(j, i, cond.cable) || named(j, i, cond.other_cable));
+      ctx.setLineDash(hit ? [8 * u, 4 * u] : []);
+      line3(e, V.P(a), hit ? classColour(shown.status) : "#111", hit ? 3.5 : 1.2);
+      ctx.setLineDash([]);
+      platform.push(a);
+    }
+    const held = drag && drag.hit && drag.hit.kind === "exit" && drag.hit.j === j && drag.hit.i === i;
+    ctx.fillStyle = held ? "#d62728" : "#000";
+    ctx.fillRect(e[0] - 4 * u, e[1] - 4 * u, 8 * u, 8 * u);
   }));
   if (target) {
     if (platform.length >= 3 && R) {
@@ -523,6 +595,44 @@ function drawSpatial() {
     const p = V.P(target.slice(0, 3));
     ctx.fillStyle = "#000"; ctx.beginPath(); ctx.arc(p[0], p[1], 5 * u, 0, 2 * Math.PI); ctx.fill();
     label("P", p[0] + 7 * u, p[1] - 7 * u, "#000");
+  }
+}
+
+function prismOutline(o) {
+  // A solid as a footprint (x, y) and its heights: box, prism (a base's body) or cylinder.
+  if (o.kind === "box") {
+    const [x0, y0, z0] = o.lower, [x1, y1, z1] = o.upper;
+    return { foot: [[x0, y0], [x1, y0], [x1, y1], [x0, y1]], z0, z1, round: false };
+  }
+  if (o.kind === "cylinder") {
+    const foot = [];
+    for (let k = 0; k < 48; k++) {
+      const a = (2 * Math.PI * k) / 48;
+      foot.push([o.center[0] + o.radius * Math.cos(a), o.center[1] + o.radius * Math.sin(a)]);
+    }
+    return { foot, z0: 0, z1: o.height, round: true };
+  }
+  return { foot: o.vertices, z0: 0, z1: o.height, round: false };
+}
+
+function solid3(V, o, fill, edge, name) {
+  const { foot, z0, z1, round } = prismOutline(o);
+  const bottom = foot.map((q) => V.P([q[0], q[1], z0])), top = foot.map((q) => V.P([q[0], q[1], z1]));
+  // Side faces, then the top: enough for the convex solids of robot files (no depth sorting).
+  for (let k = 0; k < foot.length; k++) {
+    const n = (k + 1) % foot.length;
+    poly3([bottom[k], bottom[n], top[n], top[k]], fill, round ? null : edge, 1);
+  }
+  poly3(bottom, null, edge, 1);
+  poly3(top, fill, edge, 1.5);
+  if (round) { // the silhouette: the two vertical lines furthest left and right on the screen
+    const xs = bottom.map((q) => q[0]);
+    for (const k of [xs.indexOf(Math.min(...xs)), xs.indexOf(Math.max(...xs))]) line3(bottom[k], top[k], edge, 1);
+  }
+  if (name) {
+    const c = foot.reduce((a, q) => [a[0] + q[0] / foot.length, a[1] + q[1] / foot.length], [0, 0]);
+    const p = V.P([c[0], c[1], z1]);
+    label(name, p[0] + 4, p[1] - 6, OBSTACLE_EDGE);
   }
 }
 
@@ -568,7 +678,7 @@ function updatePanel() {
   setInput("pose", h.pose ? h.pose.pose.map((v) => fmt(v)).join(", ") : "");
   document.getElementById("hint").textContent = robot.dim === 2
     ? "drag a base or an exit point (black square); click the map to analyse a pose"
-    : "drag a base along the ground; drag elsewhere to turn the view, wheel to zoom; type a pose on the right";
+    : "drag a base along the ground, or an exit point (black square; with Shift: up and down); drag elsewhere to turn the view, wheel to zoom; type a pose on the right";
   areas(h);
   colourBar(h);
   poseResult(h);
@@ -588,10 +698,10 @@ function areas(h) {
   const block = (classes, title) => {
     const key = Object.values(classes)[0].area_m2 !== undefined ? "area_m2" : "volume_m3";
     rows.push(`<table data-areas="${title}"><tr><th>${title}</th><th>cells</th><th>fraction</th><th>area (m²)</th></tr>`);
-    for (const name of ORDER) {
+    for (const { label: name } of shownClasses) {
       if (!(name in classes)) continue;
       const c = classes[name];
-      const colour = `rgb(${COLOURS[CODE[name]].join(",")})`;
+      const colour = classColour(name);
       rows.push(`<tr data-class="${name}"><td><span class="swatch" style="background:${colour}"></span>${name}</td>` +
         `<td>${c.cells}</td><td>${c.fraction.toFixed(4)}</td><td class="area" data-value="${c[key]}">${c[key].toFixed(4)}</td></tr>`);
     }
@@ -635,11 +745,20 @@ function poseResult(h) {
   if (p.status === undefined && !p.error) { el.innerHTML = "<i>computing…</i>"; aws.hidden = true; return; }
   if (p.error) { el.innerHTML = `<div class="neg">${escapeHtml(p.error)}</div>`; aws.hidden = true; return; }
   const rows = [];
-  const colour = `rgb(${COLOURS[CODE[p.status]].join(",")})`;
+  const colour = classColour(p.status);
   rows.push(`<div class="big"><span class="swatch" style="background:${colour}"></span><span id="pose-status">${p.status}</span></div>`);
   rows.push(`<table><tr><td>capacity margin of A<sub>2</sub> (with tipping)</td><td id="margin" data-value="${p.margin}">${fmt(p.margin)} N</td></tr>`);
   rows.push(`<tr><td>capacity margin of A<sub>1</sub> (cable limits)</td><td id="cable-margin" data-value="${p.cable_margin}">${fmt(p.cable_margin)} N</td></tr>`);
   rows.push("</table>");
+  const cond = p.condition;
+  if (cond) {
+    const clearance = `clearance ${fmt(cond.clearance, 4)} m`;
+    rows.push(cond.holds
+      ? `<div id="condition" class="neg" data-reason="${escapeHtml(cond.reason)}">the pose is unusable: ` +
+        `${escapeHtml(cond.reason)}; ${clearance}</div>` +
+        `<div id="wrench-status">without the geometric conditions: ${p.wrench_status}</div>`
+      : `<div id="condition" data-reason="">no cable touches anything, every length within its limits; ${clearance}</div>`);
+  }
   const names = h.robot.bases.map((b) => b.name);
   rows.push(`<div id="tipping">${p.tipping_bases.length ? "base that tips: <b class=neg>" +
     p.tipping_bases.map((j) => escapeHtml(names[j])).join(", ") + "</b>" : "no base tips"}${p.reason ? " — " + escapeHtml(p.reason) : ""}</div>`);
@@ -799,8 +918,21 @@ function hitPlanar(px, py) {
     if (px >= box.x0 - 6 * u && px <= box.x1 + 6 * u && py >= box.y0 - 6 * u && py <= box.y1 + 10 * u) {
       return { kind: "base", j };
     }
+    if (b.body && insidePolygon([T.wx(px), T.wy(py)], b.body.vertices)) return { kind: "base", j };
   }
   return null;
+}
+
+function hitExit3(px, py) {
+  // The exit point drawn within 8 px of a canvas pixel (the nearest), or null.
+  const u = window.devicePixelRatio || 1;
+  let best = null, dist = 8 * u;
+  frame.header.robot.bases.forEach((b, j) => b.cables.forEach((c, i) => {
+    const q = transform.P(c.exit_point);
+    const d = Math.hypot(q[0] - px, q[1] - py);
+    if (d <= dist) { dist = d; best = { kind: "exit", j, i }; }
+  }));
+  return best;
 }
 
 function insidePolygon(pt, poly) {
@@ -822,10 +954,19 @@ canvas.addEventListener("pointerdown", (event) => {
     drag = { hit, start: [px, py], moved: false, world: [transform.wx(px), transform.wy(py)] };
     if (hit && hit.kind === "base") drag.position = h.robot.bases[hit.j].position[0];
   } else {
+    const framing = { centre: transform.centre, radius: transform.radius };
+    const exit = hitExit3(px, py);
+    if (exit) {
+      // An exit point moves in its horizontal plane; with Shift held, up and down.
+      const e = h.robot.bases[exit.j].cables[exit.i].exit_point;
+      drag = { hit: exit, start: [px, py], moved: false, world: transform.plane(px, py, e[2]), exit: e.slice(),
+        vertical: event.shiftKey, framing, camera: { ...camera } };
+      return;
+    }
     const g = transform.ground(px, py);
     const j = h.robot.bases.findIndex((b) => insidePolygon(g, b.support.map((p) => [p[0], p[1]])));
     drag = { hit: j >= 0 ? { kind: "base", j } : null, start: [px, py], moved: false, world: g,
-      camera: { ...camera } };
+      camera: { ...camera }, framing };
     if (j >= 0) drag.position = h.robot.bases[j].position.slice();
   }
 });
@@ -834,7 +975,7 @@ canvas.addEventListener("pointermove", (event) => {
   if (!frame) return;
   const [px, py] = canvasPoint(event);
   if (!drag) {
-    const hit = frame.header.robot.dim === 2 ? hitPlanar(px, py) : null;
+    const hit = frame.header.robot.dim === 2 ? hitPlanar(px, py) : hitExit3(px, py);
     canvas.style.cursor = hit ? "grab" : "crosshair";
     return;
   }
@@ -849,6 +990,16 @@ canvas.addEventListener("pointermove", (event) => {
       setField(`bases[${drag.hit.j}].position`, [drag.position + wx - drag.world[0]]);
     } else {
       setField(`bases[${drag.hit.j}].cables[${drag.hit.i}].exit_point`, [wx, wy]);
+    }
+  } else if (drag.hit && drag.hit.kind === "exit") {
+    const field = `bases[${drag.hit.j}].cables[${drag.hit.i}].exit_point`;
+    const e = drag.exit;
+    if (drag.vertical) {
+      const dz = (drag.start[1] - py) / (transform.s * transform.ce);
+      setField(field, [e[0], e[1], e[2] + dz]);
+    } else {
+      const g = transform.plane(px, py, e[2]);
+      setField(field, [e[0] + g[0] - drag.world[0], e[1] + g[1] - drag.world[1], e[2]]);
     }
   } else if (drag.hit) {
     const g = transform.ground(px, py);
@@ -866,7 +1017,9 @@ canvas.addEventListener("pointerup", (event) => {
   if (!drag.moved && h.robot.dim === 2 && !drag.hit) {
     setField("pose", [transform.wx(drag.start[0]), transform.wy(drag.start[1])]);
   }
+  const framed = drag.framing && drag.moved;
   drag = null;
+  if (framed) draw(); // the view frames the robot as it is now
 });
 
 canvas.addEventListener("wheel", (event) => {
