@@ -1040,6 +1040,11 @@ viewer.toPage3 = (p) => {
   return [r.left + q[0] / dpr, r.top + q[1] / dpr];
 };
 viewer.setCamera = (az, el, zoom) => { camera = { az, el, zoom: zoom || 1 }; draw(); };
+// The colour drawn at page coordinates (CSS px) on the scene: [r, g, b, a].
+viewer.pixel = (x, y) => {
+  const r = canvas.getBoundingClientRect(), dpr = window.devicePixelRatio || 1;
+  return Array.from(ctx.getImageData(Math.round((x - r.left) * dpr), Math.round((y - r.top) * dpr), 1, 1).data);
+};
 
 window.addEventListener("resize", resize);
 resize();
