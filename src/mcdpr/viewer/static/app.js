@@ -32,6 +32,8 @@ const viewer = {
   latencies: [], // ms from sending a change to the paint of the frame that includes it
   latencySeqs: [], // the seq of each of those frames
   pageTimes: [], // ms the page spends on each frame: decode, images, panel, drawing
+  pageStages: [], // the same per stage: {decode, images, panel, draw}
+  sentTimes: {}, // seq -> when it was sent (performance.now(), ms)
   sent: 0,
   header: null,
   errors: {}, // control field -> message
@@ -69,7 +71,8 @@ function connect() {
       if (msg.type === "pose") receivePose(msg);
       return;
     }
-    receive(decode(event.data));
+    const arrived = performance.now();
+    receive(decode(event.data), arrived);
   };
 }
 
@@ -81,6 +84,7 @@ function send(change) {
   seq += 1;
   change.seq = seq;
   sentAt.set(seq, performance.now());
+  viewer.sentTimes[seq] = sentAt.get(seq);
   viewer.sent = seq;
   socket.send(JSON.stringify(change));
 }
@@ -119,8 +123,8 @@ function shownPose(h) {
   return lastPose ? { ...lastPose, pose: h.pose.pose, stale: true } : { pose: h.pose.pose, stale: true };
 }
 
-function receive(next) {
-  const arrived = performance.now();
+function receive(next, arrived) {
+  const decoded = performance.now();
   const h = next.header;
   const last = viewer.frames.length ? viewer.frames[viewer.frames.length - 1] : -1;
   if (h.seq !== null && h.seq < last) return; // older than what is shown: never drawn
@@ -134,9 +138,13 @@ function receive(next) {
   if (h.accepted.length) delete viewer.errors.change; // a message about no control in particular
   for (const r of h.rejected) viewer.errors[r.field || "change"] = r.message;
   buildImages();
+  const imaged = performance.now();
   updatePanel();
+  const paneled = performance.now();
   draw();
-  viewer.pageTimes.push(performance.now() - arrived);
+  const drawn = performance.now();
+  viewer.pageTimes.push(drawn - arrived);
+  viewer.pageStages.push({ decode: decoded - arrived, images: imaged - decoded, panel: paneled - imaged, draw: drawn - paneled });
   const s = h.seq === null ? last : h.seq;
   viewer.frames.push(s);
   const status = `frame ${s} · map ${(1000 * h.map_seconds).toFixed(0)} ms · server ${(1000 * h.server_seconds).toFixed(0)} ms`;
