@@ -153,5 +153,20 @@ def test_spatial_exit_points_drag_by_pointer_and_the_slices_follow(browser, tmp_
             caught.value.save_as(path)
             assert main(["check", str(path)]) == 0 and "valid robot file" in capsys.readouterr().out
             assert mcdpr.load_robot(path).bases[0].cables[2].exit_point.tolist() == lifted
+            # Base M2 held by the top of its body and dragged: the body moves with it.
+            start = page.evaluate("mcdprViewer.toPage3([1.55, 0, 0.5])")
+            end = (start[0] - 30, start[1] + 4)
+            page.mouse.move(*start)
+            page.mouse.down()
+            page.mouse.move(*end, steps=6)
+            header = settle(page)
+            x, y = header["robot"]["bases"][1]["position"]
+            assert x < 1.5 - 0.05
+            # While held, the point of the body's top that was grabbed stays under the pointer.
+            assert math.dist(page.evaluate(f"mcdprViewer.toPage3([{1.55 + x - 1.5}, {y}, 0.5])"), end) < 1.5
+            page.mouse.up()
+            header = settle(page)
+            data = shifted_with_body(data, 1, (x - 1.5, y))
+            assert areas(page, "z = 0.6 m") == spatial_slice_cells(tmp_path, data, header, 0.6, "drag3")
         finally:
             close(page)

@@ -971,10 +971,17 @@ canvas.addEventListener("pointerdown", (event) => {
         vertical: event.shiftKey, framing, camera: { ...camera } };
       return;
     }
-    const g = transform.ground(px, py);
-    const j = h.robot.bases.findIndex((b) => insidePolygon(g, b.support.map((p) => [p[0], p[1]])));
-    drag = { hit: j >= 0 ? { kind: "base", j } : null, start: [px, py], moved: false, world: g,
-      camera: { ...camera }, framing };
+    // A base is held by the top of its body (if it has one: the plane there moves with the
+    // pointer) or by its support polygon on the ground.
+    let j = -1, z = 0;
+    h.robot.bases.forEach((b, k) => {
+      if (j < 0 && b.body && insidePolygon(transform.plane(px, py, b.body.height), b.body.vertices)) {
+        j = k; z = b.body.height;
+      }
+    });
+    if (j < 0) j = h.robot.bases.findIndex((b) => insidePolygon(transform.ground(px, py), b.support.map((p) => [p[0], p[1]])));
+    drag = { hit: j >= 0 ? { kind: "base", j } : null, start: [px, py], moved: false, world: transform.plane(px, py, z),
+      z, camera: { ...camera }, framing };
     if (j >= 0) drag.position = h.robot.bases[j].position.slice();
   }
 });
@@ -1010,7 +1017,7 @@ canvas.addEventListener("pointermove", (event) => {
       setField(field, [e[0] + g[0] - drag.world[0], e[1] + g[1] - drag.world[1], e[2]]);
     }
   } else if (drag.hit) {
-    const g = transform.ground(px, py);
+    const g = transform.plane(px, py, drag.z);
     setField(`bases[${drag.hit.j}].position`, [drag.position[0] + g[0] - drag.world[0], drag.position[1] + g[1] - drag.world[1]]);
   } else {
     camera.az = drag.camera.az - (px - drag.start[0]) / (200 * u);
