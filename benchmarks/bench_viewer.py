@@ -177,9 +177,9 @@ def main(argv=None):
             shots["viewer_spatial.png"] = page.screenshot()
             problems += page.problems
             page.close()
-        with viewer_server(mcdpr.example_path("fastkit_warehouse")) as url:
+        with viewer_server(mcdpr.example_path("warehouse_3d")) as url:
             page = open_viewer(browser, url, height=1000)
-            type_into(page, "view.slices", "0.6, 1.2")
+            type_into(page, "view.slices", "0.4, 1.0")
             type_into(page, "pose", "0 0 0.45 0 0 0")
             shots["viewer_spatial_conditions.png"] = page.screenshot()
             problems += page.problems

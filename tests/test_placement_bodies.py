@@ -10,7 +10,7 @@ import mcdpr
 from mcdpr.model.placement import placed_mapping
 
 WAREHOUSE = mcdpr.example_path("warehouse")
-SPATIAL_WAREHOUSE = mcdpr.example_path("fastkit_warehouse")
+SPATIAL_WAREHOUSE = mcdpr.example_path("warehouse_3d")
 
 
 def test_move_bases_moves_bodies_rigidly_with_yaw():
@@ -39,4 +39,4 @@ def test_placed_mapping_writes_the_moved_body_in_the_files_order():
     out = placed_mapping(spatial, mcdpr.robot_from_dict(spatial), [[0.0, 0.0, 0.0], [0.1, 0.2, 0.0]])
     expected = [[x + 0.1, y + 0.2] for x, y in spatial["bases"][1]["body"]["footprint"]]
     np.testing.assert_allclose(out["bases"][1]["body"]["footprint"], expected, atol=1e-12)
-    assert out["bases"][1]["body"]["height"] == 0.5
+    assert out["bases"][1]["body"]["height"] == 0.2

@@ -25,7 +25,7 @@ from mcdpr.viewer.state import ViewerState  # noqa: E402
 from test_viewer_state import cli_json, decode, write_robot  # noqa: E402
 
 WAREHOUSE = mcdpr.example_path("warehouse")
-SPATIAL_WAREHOUSE = mcdpr.example_path("fastkit_warehouse")
+SPATIAL_WAREHOUSE = mcdpr.example_path("warehouse_3d")
 FIVE = {"feasible", "tipping", "infeasible", "interference", "out_of_reach"}
 
 
@@ -154,15 +154,15 @@ def spatial_slice_cells(tmp_path, data, header, z, name) -> dict:
 
 def test_spatial_slices_with_obstacles_bodies_and_lengths_and_a_moved_exit_point(tmp_path):
     state = ViewerState.from_file(SPATIAL_WAREHOUSE)
-    state.apply({"op": "set", "field": "view.slices", "value": "0.6"})
+    state.apply({"op": "set", "field": "view.slices", "value": "0.4"})
     header = decode(state.frame().encode())
     data = yaml.safe_load(SPATIAL_WAREHOUSE.read_text())
-    expected = spatial_slice_cells(tmp_path, data, header, 0.6, "s0")
+    expected = spatial_slice_cells(tmp_path, data, header, 0.4, "s0")
     shown = {k: v["cells"] for k, v in header["slices"][0]["classes"].items()}
     assert shown == expected and set(shown) == FIVE and all(expected.values())
     kinds = {o["name"]: o["kind"] for o in header["robot"]["obstacles"]}
-    assert kinds == {"crate": "box", "pillar": "cylinder"}
-    assert header["robot"]["obstacles"][1]["radius"] == 0.12 and header["robot"]["bases"][0]["body"]["height"] == 0.5
+    assert kinds == {"pallet": "box", "pillar": "cylinder"}
+    assert header["robot"]["obstacles"][1]["radius"] == 0.1 and header["robot"]["bases"][0]["body"]["height"] == 0.2
     # An exit point moved in 3-D, and a base moved with its body, against hand-edited files.
     state.apply({"op": "set", "field": "bases[0].cables[2].exit_point", "value": "-1.15, -0.2, 0.4"})
     data["bases"][0]["cables"][2]["exit_point"] = [-1.15, -0.2, 0.4]
@@ -170,18 +170,18 @@ def test_spatial_slices_with_obstacles_bodies_and_lengths_and_a_moved_exit_point
     data = shifted_with_body(data, 1, (-0.1, 0.1))
     header = decode(state.frame().encode())
     shown = {k: v["cells"] for k, v in header["slices"][0]["classes"].items()}
-    assert shown == spatial_slice_cells(tmp_path, data, header, 0.6, "s1") != expected
+    assert shown == spatial_slice_cells(tmp_path, data, header, 0.4, "s1") != expected
     np.testing.assert_allclose(
         header["robot"]["bases"][1]["body"]["vertices"], mcdpr.robot_from_dict(data).bases[1].body.vertices
     )
 
 
-def test_a_spatial_pose_that_hits_the_crate_names_it():
+def test_a_spatial_pose_that_hits_the_pallet_names_it():
     state = ViewerState.from_file(SPATIAL_WAREHOUSE)
-    pose = [0.0, 0.0, 0.45, 0.0, 0.0, 0.0]  # the lower cables pass over the crate's corners
+    pose = [0.0, 0.0, 0.45, 0.0, 0.0, 0.0]  # a lower cable of M1 passes through the pallet
     state.apply({"op": "set", "field": "pose", "value": pose})
     shown = state.pose_analysis()
     robot = mcdpr.load_robot(SPATIAL_WAREHOUSE)
     ev = mcdpr.evaluate(robot, [pose])
     assert shown["status"] == ev.status_labels[0] and shown["condition"]["reason"] == ev.reasons[0]
-    assert shown["status"] == "interference" and "crate" in ev.reasons[0]
+    assert shown["status"] == "interference" and ev.reasons[0] == "cable C41 meets pallet"

@@ -117,12 +117,12 @@ def test_spatial_exit_points_drag_by_pointer_and_the_slices_follow(browser, tmp_
         page = open_viewer(browser, url, height=900)
         try:
             box = page.locator('input[data-field="view.slices"]')
-            box.fill("0.6")
+            box.fill("0.4")
             box.press("Enter")
             settle(page)
             data = yaml.safe_load(SPATIAL_WAREHOUSE.read_text())
-            # The pillar is drawn: its top, above every slice, is brown over the white page.
-            top = page.evaluate("mcdprViewer.toPage3([0, 0.95, 2.2])")
+            # The pillar is drawn: its side, above the slice, is brown over the white page.
+            top = page.evaluate("mcdprViewer.toPage3([0.75, -0.6, 2.0])")
             colour = page.evaluate(f"mcdprViewer.pixel({top[0]}, {top[1]})")
             assert colour[0] > colour[1] > colour[2] and colour[2] < 235
             # Drag M1's lower exit point C31 in its horizontal plane.
@@ -134,8 +134,8 @@ def test_spatial_exit_points_drag_by_pointer_and_the_slices_follow(browser, tmp_
             assert moved[2] == 0.25 and math.dist(moved[:2], [-1.15, -0.5]) > 0.05
             assert math.dist(page.evaluate(f"mcdprViewer.toPage3({moved})"), end) < 1.5
             data["bases"][0]["cables"][2]["exit_point"] = moved
-            shown = areas(page, "z = 0.6 m")
-            assert shown == spatial_slice_cells(tmp_path, data, header, 0.6, "drag1")
+            shown = areas(page, "z = 0.4 m")
+            assert shown == spatial_slice_cells(tmp_path, data, header, 0.4, "drag1")
             # With Shift held, it moves up: z only.
             start = page.evaluate(f"mcdprViewer.toPage3({moved})")
             page.keyboard.down("Shift")
@@ -145,7 +145,7 @@ def test_spatial_exit_points_drag_by_pointer_and_the_slices_follow(browser, tmp_
             lifted = header["robot"]["bases"][0]["cables"][2]["exit_point"]
             assert lifted[:2] == moved[:2] and lifted[2] > 0.25 + 0.05
             data["bases"][0]["cables"][2]["exit_point"] = lifted
-            assert areas(page, "z = 0.6 m") == spatial_slice_cells(tmp_path, data, header, 0.6, "drag2") != shown
+            assert areas(page, "z = 0.4 m") == spatial_slice_cells(tmp_path, data, header, 0.4, "drag2") != shown
             # The download is the edited robot, and mcdpr check passes it.
             with page.expect_download() as caught:
                 page.click("#download")
@@ -154,7 +154,7 @@ def test_spatial_exit_points_drag_by_pointer_and_the_slices_follow(browser, tmp_
             assert main(["check", str(path)]) == 0 and "valid robot file" in capsys.readouterr().out
             assert mcdpr.load_robot(path).bases[0].cables[2].exit_point.tolist() == lifted
             # Base M2 held by the top of its body and dragged: the body moves with it.
-            start = page.evaluate("mcdprViewer.toPage3([1.55, 0, 0.5])")
+            start = page.evaluate("mcdprViewer.toPage3([1.55, 0, 0.2])")
             end = (start[0] - 30, start[1] + 4)
             page.mouse.move(*start)
             page.mouse.down()
@@ -163,10 +163,10 @@ def test_spatial_exit_points_drag_by_pointer_and_the_slices_follow(browser, tmp_
             x, y = header["robot"]["bases"][1]["position"]
             assert x < 1.5 - 0.05
             # While held, the point of the body's top that was grabbed stays under the pointer.
-            assert math.dist(page.evaluate(f"mcdprViewer.toPage3([{1.55 + x - 1.5}, {y}, 0.5])"), end) < 1.5
+            assert math.dist(page.evaluate(f"mcdprViewer.toPage3([{1.55 + x - 1.5}, {y}, 0.2])"), end) < 1.5
             page.mouse.up()
             header = settle(page)
             data = shifted_with_body(data, 1, (x - 1.5, y))
-            assert areas(page, "z = 0.6 m") == spatial_slice_cells(tmp_path, data, header, 0.6, "drag3")
+            assert areas(page, "z = 0.4 m") == spatial_slice_cells(tmp_path, data, header, 0.4, "drag3")
         finally:
             close(page)
