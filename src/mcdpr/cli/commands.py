@@ -119,7 +119,7 @@ def _shape_text(obstacle) -> str:
 def cmd_aws(args) -> int:
     import numpy as np
 
-    from mcdpr._files import check_output_path, dumps_json, finite_or_text, wrench_set_json, write_figure, write_text
+    from mcdpr._files import check_output_path
     from mcdpr.sets.planar import compute_available_wrench_set, tension_spaces
     from mcdpr.sets.wrench_set import capacity_margin
     from mcdpr.statics.planar import as_poses
@@ -147,33 +147,45 @@ def cmd_aws(args) -> int:
         print(f"  {name}: {len(ws.vertices)} vertices, {len(ws.normals)} facets, capacity margin {m:.6g} N")
         for n, d, label in zip(ws.normals, ws.offsets, ws.labels, strict=True):
             print(f"    [{n[0]: .6f}, {n[1]: .6f}] . f <= {d:.6g}   {label}")
-    from mcdpr.status import CONDITION_CLASSES, STATUS_LABELS, classify
+    from mcdpr.status import STATUS_LABELS, classify
 
     status, why, condition_fields = _conditions_line(robot, pose, classify(np.array([m2]), np.array([m1])))
     print(f"  status: {STATUS_LABELS[status]}{why}")
+    from mcdpr.viz.figures import figure_aws
+
+    sets = {"A1": a1, "A2": a2}
+    return _aws_outputs(args, robot, pose, {}, spaces, sets, (m1, m2), (status, why, condition_fields), figure_aws)
+
+
+def _aws_outputs(args, robot, pose, extra, spaces, sets, margins, classified, figure) -> int:
+    """The ``--json`` report and the ``-o`` figure of ``mcdpr aws``, for every robot kind: ``extra``
+    holds the kind's own keys (after the pose), ``sets`` the wrench sets by key, ``margins`` those
+    of ``A_1`` and ``A_2``, ``classified`` what `_conditions_line` returned; ``figure`` draws."""
+    from mcdpr._files import dumps_json, finite_or_text, wrench_set_json, write_figure, write_text
+    from mcdpr.status import CONDITION_CLASSES, STATUS_LABELS
+
+    status, why, condition_fields = classified
     if args.json:
         data = {
             "robot": robot.name,
             "pose": pose.tolist(),
+            **extra,
             "method": args.method,
-            "required_wrench_set": R.tolist(),
+            "required_wrench_set": robot.required_wrench_set.tolist(),
             "tension_spaces": [
                 {"base": b.name, "cables": [c.name for c in b.cables], "vertices": ts.vertices.tolist()}
                 for b, ts in zip(robot.bases, spaces, strict=True)
             ],
-            "A1": wrench_set_json(a1),
-            "A2": wrench_set_json(a2),
-            "cable_margin": finite_or_text(m1),
-            "margin": finite_or_text(m2),
+            **{key: wrench_set_json(ws) for key, ws in sets.items()},
+            "cable_margin": finite_or_text(margins[0]),
+            "margin": finite_or_text(margins[1]),
             "status": str(STATUS_LABELS[status]),
             **condition_fields,
         }
         write_text(args.json, dumps_json(data))
     if args.output:
-        from mcdpr.viz.figures import figure_aws
-
         note, alarm = f"status: {STATUS_LABELS[status]}{why}", status in CONDITION_CLASSES
-        write_figure(lambda: figure_aws(robot, pose, method=args.method, note=note, alarm=alarm), args.output)
+        write_figure(lambda: figure(robot, pose, method=args.method, note=note, alarm=alarm), args.output)
         print(f"  figure: {args.output}")
     return 0
 
@@ -689,12 +701,12 @@ def cmd_simulate(args) -> int:
 def aws_nd(robot, args) -> int:
     import numpy as np
 
-    from mcdpr._files import check_output_path, dumps_json, finite_or_text, wrench_set_json, write_figure, write_text
+    from mcdpr._files import check_output_path
     from mcdpr.errors import McdprError
     from mcdpr.sets.general import compute_wrench_set_nd, tension_spaces_nd
     from mcdpr.sets.wrench_set import capacity_margin
     from mcdpr.statics.platform import cable_directions, pose_columns
-    from mcdpr.status import CONDITION_CLASSES, STATUS_LABELS, classify_nd
+    from mcdpr.status import STATUS_LABELS, classify_nd
 
     for path, suffixes in ((args.output, (".png", ".pdf", ".svg")), (args.json, (".json",))):
         if path:
@@ -737,34 +749,20 @@ def aws_nd(robot, args) -> int:
             f"({constrained} depend on a base constraint), capacity margin {margins[key]:.6g} N"
         )
     print(f"  status: {STATUS_LABELS[status]}{why}")
-    if args.json:
-        data = {
-            "robot": robot.name,
-            "pose": pose.tolist(),
-            "pose_columns": list(columns),
-            "method": args.method,
-            "characteristic_length": robot.characteristic_length,
-            "required_wrench_set": R.tolist(),
-            "tension_spaces": [
-                {"base": b.name, "cables": [c.name for c in b.cables], "vertices": ts.vertices.tolist()}
-                for b, ts in zip(robot.bases, spaces, strict=True)
-            ],
-            **{key: wrench_set_json(ws) for key, (_, ws) in sets.items()},
-            "cable_margin": finite_or_text(margins["A1"]),
-            "margin": finite_or_text(margins["A2"]),
-            "status": str(STATUS_LABELS[status]),
-            **condition_fields,
-        }
-        write_text(args.json, dumps_json(data))
-    if args.output:
-        from mcdpr.viz.figures import figure_wrench_sets_3d
+    from mcdpr.viz.figures import figure_wrench_sets_3d
 
-        note, alarm = f"status: {STATUS_LABELS[status]}{why}", status in CONDITION_CLASSES
-        write_figure(
-            lambda: figure_wrench_sets_3d(robot, pose, method=args.method, note=note, alarm=alarm), args.output
-        )
-        print(f"  figure: {args.output}")
-    return 0
+    extra = {"pose_columns": list(columns), "characteristic_length": robot.characteristic_length}
+    return _aws_outputs(
+        args,
+        robot,
+        pose,
+        extra,
+        spaces,
+        {key: ws for key, (_, ws) in sets.items()},
+        (margins["A1"], margins["A2"]),
+        (status, why, condition_fields),
+        figure_wrench_sets_3d,
+    )
 
 
 def workspace_nd(robot, args) -> int:
