@@ -531,13 +531,7 @@ def figure_volume_slices(robot: Robot, vmap, heights=None, *, show: str = "class
             interpolation="nearest",
             aspect="equal",
         )
-        plot_footprints(robot, ax=ax)
-        plots.plot_obstacles_at_height(robot, float(vmap.z[k]), ax=ax, extent=sl.extent)
-        ax.set_xlim(sl.extent[0], sl.extent[1])
-        ax.set_ylim(sl.extent[2], sl.extent[3])
-        ax.set_title(f"z = {vmap.z[k]:.2f} m", fontsize=9)
-        ax.set_xlabel("x (m)", fontsize=8)
-        ax.tick_params(labelsize=7)
+        _frame_slice(ax, robot, float(vmap.z[k]), sl.extent)
     axes[0][0].set_ylabel("y (m)", fontsize=8)
     shown = legend_classes(vmap.models_slip, vmap.models_conditions)
     fig.legend(
@@ -550,6 +544,18 @@ def figure_volume_slices(robot: Robot, vmap, heights=None, *, show: str = "class
     angles = "" if len(vmap.orientation) == 0 else f", orientation {np.round(vmap.orientation, 3).tolist()} rad"
     fig.suptitle(f"{plain_text(robot.name)}: workspace slices{angles}", fontsize=10)
     return fig
+
+
+def _frame_slice(ax, robot: Robot, z: float, extent) -> None:
+    """What every panel of a volume map's slices shows around its cells: the bases' footprints,
+    the obstacles and bodies at height ``z``, the slice's extent and its height as the title."""
+    plot_footprints(robot, ax=ax)
+    plots.plot_obstacles_at_height(robot, z, ax=ax, extent=extent)
+    ax.set_xlim(extent[0], extent[1])
+    ax.set_ylim(extent[2], extent[3])
+    ax.set_title(f"z = {z:.2f} m", fontsize=9)
+    ax.set_xlabel("x (m)", fontsize=8)
+    ax.tick_params(labelsize=7)
 
 
 def _margin_slices(robot: Robot, vmap, heights, palette="default"):
@@ -587,13 +593,7 @@ def _margin_slices(robot: Robot, vmap, heights, palette="default"):
         here = np.isfinite(sl.margin)
         if min(sl.margin.shape) >= 2 and here.any() and sl.margin[here].min() < 0 < sl.margin[here].max():
             ax.contour(sl.x, sl.y, np.where(here, sl.margin, low - span), levels=[0.0], colors="k", linewidths=0.8)
-        plot_footprints(robot, ax=ax)
-        plots.plot_obstacles_at_height(robot, float(vmap.z[k]), ax=ax, extent=sl.extent)
-        ax.set_xlim(sl.extent[0], sl.extent[1])
-        ax.set_ylim(sl.extent[2], sl.extent[3])
-        ax.set_title(f"z = {vmap.z[k]:.2f} m", fontsize=9)
-        ax.set_xlabel("x (m)", fontsize=8)
-        ax.tick_params(labelsize=7)
+        _frame_slice(ax, robot, float(vmap.z[k]), sl.extent)
     axes[0][0].set_ylabel("y (m)", fontsize=8)
     bar = fig.colorbar(image, ax=list(axes[0]), shrink=0.9, pad=0.01, aspect=15)
     bar.set_label(plots.MARGIN_TEXT["margin"], fontsize=8)
