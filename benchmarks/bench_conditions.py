@@ -35,22 +35,29 @@ def main(argv=None) -> int:
     parser.add_argument("--write", action="store_true", help="write the results into docs/performance.md")
     args = parser.parse_args(argv)
     import mcdpr
+    from mcdpr.engine.conditions import compute_conditions, pack_conditions
 
     scene = mcdpr.load_robot(ROOT / "examples" / "warehouse.yaml")
     bare = without_conditions(scene)
     assert not bare.has_conditions and scene.has_conditions
     common = {"x_range": (-0.1, 2.1), "y_range": (0.0, 1.2), "resolution": (1000, 1000)}
+    xs, ys = (np.linspace(*common[k], 1000) for k in ("x_range", "y_range"))
+    alone_poses = np.column_stack([np.tile(xs, len(ys)), np.repeat(ys, len(xs))])
     load_before = os.getloadavg()
     for robot in (bare, scene):  # compile / load the kernels first
         mcdpr.compute_workspace(robot, x_range=(0, 1), y_range=(0, 1), resolution=(8, 8))
         mcdpr.evaluate(robot, [[1.0, 0.5]])
-    times = {"bare": [], "scene": []}
+    packed = pack_conditions(scene)
+    times = {"bare": [], "scene": [], "alone": []}
     maps = {}
     for _ in range(args.repeat):
         for key, robot in (("bare", bare), ("scene", scene)):
             start = time.perf_counter()
             maps[key] = mcdpr.compute_workspace(robot, **common)
             times[key].append(time.perf_counter() - start)
+        start = time.perf_counter()
+        compute_conditions(packed, alone_poses, clearance=False)
+        times["alone"].append(time.perf_counter() - start)
     X, Y = np.meshgrid(maps["scene"].x, maps["scene"].y)
     poses = np.column_stack([X.ravel(), Y.ravel()])
     start = time.perf_counter()
@@ -75,7 +82,9 @@ def main(argv=None) -> int:
         f"| bundled four-cable robot, no conditions | {best['bare']:.3f} | {np.median(times['bare']):.3f} |",
         f"| warehouse scene: 3 obstacles, 2 bodies, length limits | {best['scene']:.3f} | "
         f"{np.median(times['scene']):.3f} |",
-        f"| **ratio** | **{ratio:.2f}x** | {np.median(times['scene']) / np.median(times['bare']):.2f}x |",
+        f"| the conditions alone (`compute_conditions`, classes only) | {best['alone']:.3f} | "
+        f"{np.median(times['alone']):.3f} |",
+        f"| **ratio** (scene / no conditions) | **{ratio:.2f}x** | {np.median(times['scene']) / np.median(times['bare']):.2f}x |",
         "",
         f"`evaluate` on the same 10^6 poses with clearance and reasons: {evaluate_time:.2f} s; its classes "
         f"{'equal' if same else 'DIFFER FROM'} the map's. Classes of the scene: "

@@ -741,7 +741,7 @@ def _attachments(kind, dim, pose, exits, attach, ends, R):
                 ends[s, i] = pose[i] + R[i, 0] * attach[s, 0] + R[i, 1] * attach[s, 1] + R[i, 2] * attach[s, 2]
 
 
-@numba.njit(**_JIT)
+@numba.njit(inline="always", **_JIT)
 def _pose_conditions(
     pose,
     want_clearance,
@@ -978,42 +978,53 @@ def _conditions_kernel(
     clearance,
     culprit,
 ):
+    """`_pose_conditions` of N poses in each of K geometries of the bases: ``exits`` (K, q, dim),
+    ``verts`` (K, V, 2), ``obj_box`` (K, n_obj, 4) and ``pair_shared`` (K, q, q); the result of
+    pose ``i`` in geometry ``k`` goes to index ``k N + i`` of ``code``, and of ``clearance`` and
+    ``culprit`` unless they are empty (not asked for).
+
+    The per-pose rule is inlined here rather than called: numba then compiles it with the parallel
+    pipeline and its reference counting pruned, about twice as fast as a call per pose or per
+    chunk (measured by benchmarks/bench_conditions.py)."""
     n = poses.shape[0]
-    q = exits.shape[0]
+    q = exits.shape[1]
+    total = exits.shape[0] * n
+    keep = clearance.shape[0] > 0
     chunk = 4096
-    for c in prange((n + chunk - 1) // chunk):
+    for c in prange((total + chunk - 1) // chunk):
         ends = np.empty((q, dim))
         moved = np.empty((max(outline.shape[0], 1), 2))
         rotation = np.eye(3)
         local = np.empty(3)
         out = np.empty(5)
-        for i in range(c * chunk, min(n, (c + 1) * chunk)):
+        for i in range(c * chunk, min(total, (c + 1) * chunk)):
+            k = i // n
             _pose_conditions(
-                poses[i],
+                poses[i - k * n],
                 want_clearance,
                 kind,
                 dim,
-                exits,
+                exits[k],
                 attach,
                 cable_base,
                 l_min,
                 l_max,
                 check_length,
-                verts,
+                verts[k],
                 obj_start,
                 obj_owner,
                 obj_convex,
                 obj_shape,
                 obj_z,
                 obj_disc,
-                obj_box,
+                obj_box[k],
                 wedge,
                 outline,
                 hull_kind,
                 hull_normals,
                 hull_offsets,
                 hull_plane,
-                pair_shared,
+                pair_shared[k],
                 ends,
                 moved,
                 rotation,
@@ -1021,10 +1032,11 @@ def _conditions_kernel(
                 out,
             )
             code[i] = np.int8(out[0])
-            clearance[i] = out[1]
-            culprit[i, 0] = np.int64(out[2])
-            culprit[i, 1] = np.int64(out[3])
-            culprit[i, 2] = np.int64(out[4])
+            if keep:
+                clearance[i] = out[1]
+                culprit[i, 0] = np.int64(out[2])
+                culprit[i, 1] = np.int64(out[3])
+                culprit[i, 2] = np.int64(out[4])
 
 
 @dataclass(frozen=True)
@@ -1101,27 +1113,27 @@ def compute_conditions(robot: Robot | PackedConditions, poses, *, clearance: boo
             clearance,
             packed.kind,
             packed.dim,
-            packed.exits,
+            packed.exits[None],
             packed.attach,
             packed.cable_base,
             packed.l_min,
             packed.l_max,
             packed.check_length,
-            packed.verts,
+            packed.verts[None],
             packed.obj_start,
             packed.obj_owner,
             packed.obj_convex,
             packed.obj_shape,
             packed.obj_z,
             packed.obj_disc,
-            packed.obj_box,
+            packed.obj_box[None],
             packed.wedge,
             packed.outline,
             packed.hull_kind,
             packed.hull_normals,
             packed.hull_offsets,
             packed.hull_plane,
-            packed.pair_shared,
+            packed.pair_shared[None],
             code,
             values,
             culprit,
@@ -1145,85 +1157,6 @@ def apply_conditions(
 
 
 # --- many placements of the bases ---------------------------------------------------------------
-
-
-@numba.njit(parallel=True, **_JIT)
-def _placements_kernel(
-    poses,
-    kind,
-    dim,
-    exits,
-    attach,
-    cable_base,
-    l_min,
-    l_max,
-    check_length,
-    verts,
-    obj_start,
-    obj_owner,
-    obj_convex,
-    obj_shape,
-    obj_z,
-    obj_disc,
-    obj_box,
-    wedge,
-    outline,
-    hull_kind,
-    hull_normals,
-    hull_offsets,
-    hull_plane,
-    pair_shared,
-    code,
-):
-    """`_pose_conditions` (classes only) of N poses in each of K geometries: ``exits`` (K, q, dim),
-    ``verts`` (K, V, 2), ``obj_box`` (K, n_obj, 4) and ``pair_shared`` (K, q, q) per geometry."""
-    K = exits.shape[0]
-    n = poses.shape[0]
-    q = exits.shape[1]
-    total = K * n
-    chunk = 1024
-    for c in prange((total + chunk - 1) // chunk):
-        ends = np.empty((q, dim))
-        moved = np.empty((max(outline.shape[0], 1), 2))
-        rotation = np.eye(3)
-        local = np.empty(3)
-        out = np.empty(5)
-        for i in range(c * chunk, min(total, (c + 1) * chunk)):
-            k = i // n
-            p = i - k * n
-            _pose_conditions(
-                poses[p],
-                False,
-                kind,
-                dim,
-                exits[k],
-                attach,
-                cable_base,
-                l_min,
-                l_max,
-                check_length,
-                verts[k],
-                obj_start,
-                obj_owner,
-                obj_convex,
-                obj_shape,
-                obj_z,
-                obj_disc,
-                obj_box[k],
-                wedge,
-                outline,
-                hull_kind,
-                hull_normals,
-                hull_offsets,
-                hull_plane,
-                pair_shared[k],
-                ends,
-                moved,
-                rotation,
-                local,
-                out,
-            )
-            code[k, p] = np.int8(out[0])
 
 
 def compute_placement_conditions(robot: Robot, offsets: np.ndarray, poses) -> np.ndarray:
@@ -1265,8 +1198,9 @@ def compute_placement_conditions(robot: Robot, offsets: np.ndarray, poses) -> np
     gap = np.linalg.norm(exits[:, :, None, :] - exits[:, None, :, :], axis=-1)
     same_attach = np.linalg.norm(packed.attach[:, None] - packed.attach[None], axis=-1) <= SHARED_END_TOLERANCE
     shared = (gap <= SHARED_END_TOLERANCE) | same_attach[None]
-    _placements_kernel(
+    _conditions_kernel(
         poses,
+        False,
         packed.kind,
         packed.dim,
         np.ascontiguousarray(exits),
@@ -1290,6 +1224,8 @@ def compute_placement_conditions(robot: Robot, offsets: np.ndarray, poses) -> np
         packed.hull_offsets,
         packed.hull_plane,
         np.ascontiguousarray(shared),
-        code,
+        code.reshape(-1),  # a view: the kernel writes placement k's poses at k N + i
+        np.zeros(0),
+        np.zeros((0, 3), dtype=np.int64),
     )
     return code
