@@ -84,7 +84,8 @@ def main(argv=None) -> int:
         f"{np.median(times['scene']):.3f} |",
         f"| the conditions alone (`compute_conditions`, classes only) | {best['alone']:.3f} | "
         f"{np.median(times['alone']):.3f} |",
-        f"| **ratio** (scene / no conditions) | **{ratio:.2f}x** | {np.median(times['scene']) / np.median(times['bare']):.2f}x |",
+        f"| **ratio** (scene / no conditions) | **{ratio:.2f}x** | "
+        f"{np.median(times['scene']) / np.median(times['bare']):.2f}x |",
         "",
         f"`evaluate` on the same 10^6 poses with clearance and reasons: {evaluate_time:.2f} s; its classes "
         f"{'equal' if same else 'DIFFER FROM'} the map's. Classes of the scene: "
