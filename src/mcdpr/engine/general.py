@@ -511,18 +511,16 @@ def _det(M, k):
 def _cross_product(M, idx, k, Msub, out):
     """The generalised cross product of the k + 1 columns ``M[:k, idx]`` into ``out`` (k + 1,):
     ``out_i = (−1)^i det(M[:k, idx without i])``, orthogonal to every row of them (``Msub``: k × k
-    scratch)."""
-    kk = k + 1
-    if k == 2:
-        i0, i1, i2 = idx[0], idx[1], idx[2]
-        out[0] = M[0, i1] * M[1, i2] - M[0, i2] * M[1, i1]
-        out[1] = M[0, i2] * M[1, i0] - M[0, i0] * M[1, i2]
-        out[2] = M[0, i0] * M[1, i1] - M[0, i1] * M[1, i0]
-        return
-    for i in range(kk):
+    scratch).
+
+    For k = 2, the commonest null-space dimension, the callers write the three 2 × 2 minors out
+    themselves: this runs once per combination of columns, and a call there, even one numba
+    inlines, cost a third of the n-D rate (fastkit_like 51,000 -> 34,000 poses/s with
+    `benchmarks/bench_nd.py`, 2026-12-16)."""
+    for i in range(k + 1):
         for r in range(k):
             c2 = 0
-            for c in range(kk):
+            for c in range(k + 1):
                 if c != i:
                     Msub[r, c2] = M[r, idx[c]]
                     c2 += 1
@@ -741,7 +739,13 @@ def _box_margin(Ws, Z, Nt, tp, t_min, t_max):
     for i in range(kk):
         idx[i] = i
     while True:
-        _cross_product(Nt, idx, k, Msub, beta)
+        if k == 2:  # written out: `_cross_product`
+            i0, i1, i2 = idx[0], idx[1], idx[2]
+            beta[0] = Nt[0, i1] * Nt[1, i2] - Nt[0, i2] * Nt[1, i1]
+            beta[1] = Nt[0, i2] * Nt[1, i0] - Nt[0, i0] * Nt[1, i2]
+            beta[2] = Nt[0, i0] * Nt[1, i1] - Nt[0, i1] * Nt[1, i0]
+        else:
+            _cross_product(Nt, idx, k, Msub, beta)
         bmax = 0.0
         for i in range(kk):
             bmax = max(bmax, abs(beta[i]))
@@ -982,7 +986,13 @@ def _mode_margin(
             idx[depth] = idx[depth - 1]
             continue
         # α: the generalised cross product of the columns P[:, idx] (it spans their null space).
-        _cross_product(P, idx, k, Msub, alpha)
+        if k == 2:  # written out: `_cross_product`
+            i0, i1, i2 = idx[0], idx[1], idx[2]
+            alpha[0] = P[0, i1] * P[1, i2] - P[0, i2] * P[1, i1]
+            alpha[1] = P[0, i2] * P[1, i0] - P[0, i0] * P[1, i2]
+            alpha[2] = P[0, i0] * P[1, i1] - P[0, i1] * P[1, i0]
+        else:
+            _cross_product(P, idx, k, Msub, alpha)
         amax = 0.0
         for i in range(kk):
             amax = max(amax, abs(alpha[i]))
