@@ -11,6 +11,7 @@ import io
 import os
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import pytest
@@ -46,6 +47,19 @@ def _run(argv, cwd):
 
 def _files(folder: Path):
     return {p.name for p in folder.iterdir()}
+
+
+@pytest.mark.parametrize("method", ["hsm", "hull"])
+def test_a_pose_of_huge_numbers_prints_no_warning(tmp_path, method):
+    """At a pose of 1e300 m the tipping rows of the tension spaces are about 1e284 (their moments
+    are taken about the pose): the vertex enumeration judges singular row sets on rows scaled to
+    unit size, not by a product of row sizes, which overflowed (numpy's RuntimeWarning on
+    stderr, two lines of noise after the report)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        code, out, err = _run(["aws", FOUR, "--pose", "1e300", "1e300", "--method", method], tmp_path)
+    assert (code, err) == (0, "")
+    assert "status: infeasible" in out
 
 
 @st.composite

@@ -63,16 +63,15 @@ def vertices_of_inequalities(A: np.ndarray, b: np.ndarray, *, tolerance: float) 
     if m < k:
         return np.zeros((0, k)), np.zeros((0, m), bool)
     row_scale = np.maximum(np.abs(A).max(axis=1), 1e-300)
+    unit_rows = A / row_scale[:, None]  # singularity judged on rows of unit size (no overflow)
     subsets = np.array(list(combinations(range(m), k)), dtype=np.intp).reshape(-1, k)
     found = []
     for start in range(0, len(subsets), 20000):
         rows = subsets[start : start + 20000]
-        sub = A[rows]
-        det = np.linalg.det(sub)
-        ok = np.abs(det) > 1e-12 * np.prod(row_scale[rows], axis=1)
+        ok = np.abs(np.linalg.det(unit_rows[rows])) > 1e-12
         if not ok.any():
             continue
-        x = np.linalg.solve(sub[ok], b[rows[ok]][..., None])[..., 0]
+        x = np.linalg.solve(A[rows[ok]], b[rows[ok]][..., None])[..., 0]
         inside = np.all(x @ A.T <= b + tolerance * row_scale, axis=1)
         found.append(x[inside])
     points = np.concatenate(found) if found else np.zeros((0, k))
