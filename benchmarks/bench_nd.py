@@ -19,6 +19,9 @@ at zero orientation, where symmetric poses make degenerate tension spaces likeli
 every robot file among the bundled examples (planar ones too), times one-pose calls of
 `mcdpr.engine.margins` (best of 3 per pose) beside pycapacity's on the same W and tension box, to
 show that no pose takes a route slower than pycapacity's (and the first call of a fresh process).
+Last, the route of 3-D wrench spaces beyond the null-space enumeration (``"compiled_minkowski"``):
+the four-base robot with its platform made a point mass (8 cables, k = 5) against mcdpr's own
+hyperplane shifting per pose (``evaluate(method="hsm")``, the route such poses took before).
 Plain runs print; ``--write`` also rewrites the section of docs/performance.md between the
 ``bench-nd`` markers.
 """
@@ -179,6 +182,53 @@ def pycapacity_margins(robot, poses):
     return run
 
 
+def point_mass_of(name):
+    """The bundled robot ``name`` with its platform made a point mass (no attachments, the default
+    required set): a 3-D wrench space, and with 8 cables a null space of dimension 5."""
+    import tempfile
+
+    import yaml
+
+    data = yaml.safe_load(open(mcdpr.example_path(name)))
+    data["name"] = f"{name} as a point mass"
+    data["end_effector"] = {"mass": data["end_effector"]["mass"]}
+    data.pop("required_wrench_set", None)
+    for base in data["bases"]:
+        for cable in base["cables"]:
+            cable.pop("attachment", None)
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "point.yaml"
+        path.write_text(yaml.safe_dump(data))
+        return mcdpr.load_robot(path)
+
+
+def minkowski_line(name, n_ours, n_hsm, repeats):
+    """A row of the table of the Minkowski route: `margins_nd` of a 3-D wrench space beyond
+    `MAX_NULL_DIM` against per-pose hyperplane shifting (``evaluate(method="hsm")``)."""
+    robot = point_mass_of(name)
+    exits = robot.exit_points
+    rng = np.random.default_rng(2)
+    lo, hi = 0.8 * exits.min(axis=0), 0.8 * exits.max(axis=0)
+    lo[2], hi[2] = 0.1, 0.95 * exits[:, 2].max()
+    P = rng.uniform(lo, hi, size=(n_ours, 3))
+    margins_nd(robot, P[:10])  # compile (or load from numba's cache)
+    t_ours = best_time(lambda: margins_nd(robot, P), repeats) / n_ours
+    start = time.perf_counter()
+    ev = mcdpr.evaluate(robot, P[:n_hsm], method="hsm")
+    t_hsm = (time.perf_counter() - start) / n_hsm
+    ours = margins_nd(robot, P)
+    diff = max(
+        float(np.max(np.abs(ours.margin[:n_hsm] - ev.margin))),
+        float(np.max(np.abs(ours.cable_margin[:n_hsm] - ev.cable_margin))),
+    )
+    shown = ", ".join(f"{k} {v:,}" for k, v in ours.routes.items())
+    k = robot.num_cables - robot.wrench_dim
+    return (
+        f"| `{name}`, point mass | {k} | {shown} | {1 / t_ours:,.0f} | {1 / t_hsm:,.1f} | "
+        f"**{t_hsm / t_ours:,.0f}x** | {diff / robot.force_scale:.1e} |"
+    )
+
+
 def load():
     return ", ".join(f"{x:.2f}" for x in os.getloadavg())
 
@@ -240,6 +290,8 @@ def main(argv=None):
             f"{cold_ours * 1e3:.1f} | {cold_theirs * 1e3:.1f} | {diff:.1e} |"
         )
         print(single_lines[-1], flush=True)
+    minkowski_lines = [minkowski_line("four_bases_eight_cables", n_ours, 20 if args.quick else 60, repeats)]
+    print(minkowski_lines[-1], flush=True)
     load_after = load()
     cpu = platform.processor() or platform.machine()
     try:
@@ -278,7 +330,13 @@ def main(argv=None):
         "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|",
         *single_lines,
     ]
-    text = "\n".join([header, "", *table, "", *routes_table, "", *single_table])
+    minkowski_table = [
+        "| robot | null-space dimension k | routes | ours, A_1 + A_2, poses/s | hyperplane shifting per pose, "
+        "poses/s | ratio | margins differ by (relative) |",
+        "|---|---:|---|---:|---:|---:|---:|",
+        *minkowski_lines,
+    ]
+    text = "\n".join([header, "", *table, "", *routes_table, "", *single_table, "", *minkowski_table])
     print(text)
     if args.write:
         doc = DOC.read_text()

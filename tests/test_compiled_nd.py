@@ -178,7 +178,7 @@ def test_fixed_tensions_go_to_hyperplane_shifting_and_say_so():
     robot = replace(robot, bases=(replace(robot.bases[0], cables=tuple(cables)),))
     poses = _poses(np.random.default_rng(46), robot, 2)
     result = margins_nd(robot, poses)
-    assert result.routes == {"compiled": 0, "compiled_face_ranks": 0, "hsm": 2}
+    assert result.routes == {"compiled": 0, "compiled_face_ranks": 0, "compiled_minkowski": 0, "hsm": 2}
     ev = mcdpr.evaluate(robot, poses, method="hull")
     np.testing.assert_allclose(result.margin, ev.margin, atol=1e-9 * robot.force_scale)
     assert ev.routes == {"hull": 2}

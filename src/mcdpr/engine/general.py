@@ -405,13 +405,24 @@ def _status_by_lp(robot: Robot, poses: np.ndarray) -> np.ndarray:
 # candidate is computed from the maximising vertices of every base and kept when its image has
 # rank n − 1, as in hyperplane shifting (route "compiled_face_ranks"). A pose the kernel does not
 # cover (rank-deficient W, k > MAX_NULL_DIM, a lower-dimensional A, t_min = t_max) returns NaN and
-# goes to hyperplane shifting per pose (route "hsm").
+# goes to the Minkowski route below or to hyperplane shifting per pose (route "hsm").
+#
+# Minkowski route (`_minkowski3_margin`, route "compiled_minkowski"): a wrench space of dimension
+# 3 (a spatial point mass, a planar body) whose bases hold at most 2 cables each, beyond
+# MAX_NULL_DIM (8 cables and more). A = F_1 ⊕ … ⊕ F_p with F_j = W_j(T_j) a polygon (two cables:
+# the tension rectangle clipped by the base's rows, then mapped) or a segment (one cable), design
+# notes section 3. Every facet of a Minkowski sum of polygons in 3-D is parallel to one summand's
+# plane, or to an edge of one summand and an edge of another: its normal is a polygon's normal, or
+# the cross product n = e_a × e_b of two edges of two bases whose faces in direction ±n contain
+# both edges (the face test). The support value adds over the bases. A few hundred candidates
+# per pose, against the C(2q + K, k + 1) sets of rows of the null-space enumeration, which grows
+# too fast beyond k = 4.
 
 MAX_NULL_DIM = 4
 """Largest null-space dimension ``q − n`` of W that the compiled margin kernel enumerates."""
 
-_ROUTE_FAST, _ROUTE_FACE_RANKS, _ROUTE_NOT_COVERED = 0, 1, 2
-ROUTES = ("compiled", "compiled_face_ranks", "hsm")
+_ROUTE_FAST, _ROUTE_FACE_RANKS, _ROUTE_MINKOWSKI, _ROUTE_NOT_COVERED = 0, 1, 2, 3
+ROUTES = ("compiled", "compiled_face_ranks", "compiled_minkowski", "hsm")
 """Names of the routes of `margins_nd`, in the order of its ``route`` codes."""
 
 
@@ -1202,6 +1213,193 @@ def _margins_kernel(W_all, C_all, d_all, consts, tol, modes, ranks_forced, out, 
         )
 
 
+@numba.njit(cache=True)
+def _facet_value(e0, e1, e2, V, nv, Rs, ja, ia, jb, ib, face_tol):
+    """``h_A(e) − max_r e·r`` for the unit normal ``e = (e0, e1, e2)`` of a candidate facet of ``A = Σ_j conv V_j``,
+    or ``inf`` when the face of base ``ja`` in direction e does not hold its edge from vertex ``ia``
+    (to the next), or that of base ``jb`` its edge from ``ib`` (the face test; ``ja = -1``: none)."""
+    h = 0.0
+    for j in range(nv.shape[0]):
+        m = nv[j]
+        if m == 0:
+            continue
+        top = -np.inf
+        for i in range(m):
+            top = max(top, e0 * V[j, i, 0] + e1 * V[j, i, 1] + e2 * V[j, i, 2])
+        h += top
+        if j == ja or j == jb:
+            i0 = ia if j == ja else ib
+            for i in (i0, (i0 + 1) % m):
+                if e0 * V[j, i, 0] + e1 * V[j, i, 1] + e2 * V[j, i, 2] < top - face_tol:
+                    return np.inf
+    reach = -np.inf
+    for r in range(Rs.shape[0]):
+        reach = max(reach, e0 * Rs[r, 0] + e1 * Rs[r, 1] + e2 * Rs[r, 2])
+    return h - reach
+
+
+@numba.njit(cache=True)
+def _minkowski3_margin(Ws, W, C, d, use, row_base, t_min, t_max, q_of, cols_of, Rs, tol):
+    """The capacity margin of R (``Rs``, scaled) on ``A = Σ_j W_j(T_j)`` in a 3-D wrench space
+    whose bases hold at most 2 cables (the Minkowski route, explained above `MAX_NULL_DIM`);
+    ``use`` selects the base rows of the set. Returns (margin, route code): ``-inf`` for an empty
+    set, NaN and `_ROUTE_NOT_COVERED` where the route does not apply (a base with more cables, a
+    lower-dimensional A, a base whose T_j is thinner than the tolerance)."""
+    p = q_of.shape[0]
+    K = C.shape[0]
+    nmax = 4 + K
+    V = np.zeros((p, nmax, 3))  # each base's polygon (or segment), in wrench space
+    nv = np.zeros(p, dtype=np.int64)
+    poly = np.zeros((nmax + 1, 2))
+    work = np.zeros((nmax + 1, 2))
+    for j in range(p):
+        qj = q_of[j]
+        if qj > 2:
+            return np.nan, _ROUTE_NOT_COVERED
+        if qj == 0:
+            continue
+        c0 = cols_of[j, 0]
+        c1 = cols_of[j, 1] if qj == 2 else c0
+        m = 2
+        poly[0, 0], poly[0, 1] = t_min[c0], t_min[c1]
+        poly[1, 0], poly[1, 1] = t_max[c0], t_max[c1] if qj == 1 else t_min[c1]
+        if qj == 2:
+            poly[2, 0], poly[2, 1] = t_max[c0], t_max[c1]
+            poly[3, 0], poly[3, 1] = t_min[c0], t_max[c1]
+            m = 4
+        for r in range(K):
+            if not use[r] or row_base[r] != j:
+                continue
+            a0 = 0.0
+            a1 = 0.0
+            for c in range(3):
+                a0 += C[r, c] * W[c, c0]
+                if qj == 2:
+                    a1 += C[r, c] * W[c, c1]
+            norm = np.sqrt(a0 * a0 + a1 * a1)
+            if norm <= 1e-12 * max(abs(d[r]), 1.0):
+                if d[r] < -tol:
+                    return -np.inf, _ROUTE_MINKOWSKI  # a row no tension satisfies
+                continue
+            a0, a1, b = a0 / norm, a1 / norm, d[r] / norm
+            lowest = np.inf
+            for i in range(m):
+                lowest = min(lowest, a0 * poly[i, 0] + a1 * poly[i, 1] - b)
+            if lowest > tol:
+                return -np.inf, _ROUTE_MINKOWSKI  # the base tips (or slips) whatever the tensions
+            if qj == 1:  # clip the segment [poly[0], poly[1]] along t_c0
+                for i in range(2):
+                    if a0 * poly[i, 0] - b > 0.0:
+                        poly[i, 0] = b / a0
+                continue
+            m = clip_polygon(poly, m, a0, a1, b, work)
+            for i in range(m):
+                poly[i, 0], poly[i, 1] = work[i, 0], work[i, 1]
+        if m < 2 or (qj == 2 and m < 3):
+            return np.nan, _ROUTE_NOT_COVERED  # T_j thinner than the tolerance: hyperplane shifting
+        if qj == 1 and poly[1, 0] - poly[0, 0] <= tol:
+            return np.nan, _ROUTE_NOT_COVERED
+        for i in range(m):
+            for c in range(3):
+                V[j, i, c] = Ws[c, c0] * poly[i, 0] + (Ws[c, c1] * poly[i, 1] if qj == 2 else 0.0)
+        nv[j] = m
+    # the edges of every base (a segment has one), and the size of the set for the tolerances
+    E = np.zeros((p * nmax, 3))
+    e_base = np.zeros(p * nmax, dtype=np.int64)
+    e_first = np.zeros(p * nmax, dtype=np.int64)
+    ne = 0
+    size = 0.0
+    for j in range(p):
+        for i in range(nv[j]):
+            for c in range(3):
+                size = max(size, abs(V[j, i, c]))
+    for j in range(p):
+        m = nv[j]
+        edges = 1 if m == 2 else m
+        for i in range(edges if m >= 2 else 0):
+            i2 = (i + 1) % m
+            length = 0.0
+            for c in range(3):
+                E[ne, c] = V[j, i2, c] - V[j, i, c]
+                length += E[ne, c] ** 2
+            if length <= (1e-12 * max(size, 1e-300)) ** 2:
+                continue  # a repeated vertex of the clipping
+            e_base[ne], e_first[ne] = j, i
+            ne += 1
+    face_tol = 1e-9 * max(size, tol)
+    # full-dimensional? the widest pair of edges spans a plane that some edge leaves
+    widest = 0.0
+    nx = ny = nz = 0.0
+    for a in range(ne):
+        for b in range(a + 1, ne):
+            cx = E[a, 1] * E[b, 2] - E[a, 2] * E[b, 1]
+            cy = E[a, 2] * E[b, 0] - E[a, 0] * E[b, 2]
+            cz = E[a, 0] * E[b, 1] - E[a, 1] * E[b, 0]
+            w = cx * cx + cy * cy + cz * cz
+            if w > widest:
+                widest, nx, ny, nz = w, cx, cy, cz
+    if widest == 0.0:
+        return np.nan, _ROUTE_NOT_COVERED
+    widest = np.sqrt(widest)
+    leaves = 0.0
+    for a in range(ne):
+        el = np.sqrt(E[a, 0] ** 2 + E[a, 1] ** 2 + E[a, 2] ** 2)
+        leaves = max(leaves, abs(nx * E[a, 0] + ny * E[a, 1] + nz * E[a, 2]) / (widest * el))
+    if leaves <= 1e-9:
+        return np.nan, _ROUTE_NOT_COVERED  # A is flat: hyperplane shifting
+    best = np.inf
+    # candidates: each polygon's normal (the plane of its two cable columns: always a facet
+    # direction of the sum), and the cross products of two edges of two bases that pass the face test
+    for j in range(p):
+        if q_of[j] == 2:
+            c0, c1 = cols_of[j, 0], cols_of[j, 1]
+            ux = Ws[1, c0] * Ws[2, c1] - Ws[2, c0] * Ws[1, c1]
+            uy = Ws[2, c0] * Ws[0, c1] - Ws[0, c0] * Ws[2, c1]
+            uz = Ws[0, c0] * Ws[1, c1] - Ws[1, c0] * Ws[0, c1]
+            un = np.sqrt(ux * ux + uy * uy + uz * uz)
+            if un > 0.0:
+                for sign in (1.0, -1.0):
+                    e0, e1, e2 = sign * ux / un, sign * uy / un, sign * uz / un
+                    best = min(best, _facet_value(e0, e1, e2, V, nv, Rs, -1, 0, -1, 0, face_tol))
+    for a in range(ne):
+        la = np.sqrt(E[a, 0] ** 2 + E[a, 1] ** 2 + E[a, 2] ** 2)
+        for b in range(a + 1, ne):
+            if e_base[a] == e_base[b]:
+                continue  # two edges of one polygon: its normal, above
+            ux = E[a, 1] * E[b, 2] - E[a, 2] * E[b, 1]
+            uy = E[a, 2] * E[b, 0] - E[a, 0] * E[b, 2]
+            uz = E[a, 0] * E[b, 1] - E[a, 1] * E[b, 0]
+            un = np.sqrt(ux * ux + uy * uy + uz * uz)
+            if un <= 1e-9 * la * np.sqrt(E[b, 0] ** 2 + E[b, 1] ** 2 + E[b, 2] ** 2):
+                continue  # parallel edges: their facets come from other pairs
+            for sign in (1.0, -1.0):
+                e0, e1, e2 = sign * ux / un, sign * uy / un, sign * uz / un
+                value = _facet_value(e0, e1, e2, V, nv, Rs, e_base[a], e_first[a], e_base[b], e_first[b], face_tol)
+                best = min(best, value)
+    return best, _ROUTE_MINKOWSKI
+
+
+@numba.njit(parallel=True, cache=True)
+def _minkowski_kernel(W_all, C_all, d_all, consts, tol, modes, out, route):
+    """`_minkowski3_margin` of every pose and set (mode 0: A_2, 1: A_1, 2: tipping rows only)."""
+    row_base, row_slip, scale, t_min, t_max, cable_base, q_of, cols_of, Rs = consts
+    N = W_all.shape[0]
+    K = row_base.shape[0]
+    for i in numba.prange(N):
+        W = W_all[i]
+        Ws = np.empty_like(W)
+        for c in range(W.shape[0]):
+            for s_ in range(W.shape[1]):
+                Ws[c, s_] = W[c, s_] * scale[c]
+        use = np.empty(K, dtype=np.bool_)
+        for mode in range(modes):
+            for r in range(K):
+                use[r] = mode == 0 or (mode == 2 and not row_slip[r])
+            out[i, mode], route[i, mode] = _minkowski3_margin(
+                Ws, W, C_all[i], d_all[i], use, row_base, t_min, t_max, q_of, cols_of, Rs, tol
+            )
+
+
 @dataclass(frozen=True)
 class _MarginConstants:
     """What `margins_nd` derives from the robot alone, once per robot (`per_robot`)."""
@@ -1211,6 +1409,7 @@ class _MarginConstants:
     tol: float
     modes: int
     covered: bool  # whether the kernel applies at all (null-space dimension, no fixed tension)
+    minkowski: bool  # where it does not: whether the Minkowski route does (3-D wrenches, <= 2 cables a base)
 
 
 def _margin_constants(robot: Robot) -> _MarginConstants:
@@ -1229,9 +1428,11 @@ def _margin_constants(robot: Robot) -> _MarginConstants:
             cols_of[j, : len(cols)] = cols
         tol = RELATIVE_TOLERANCE * robot.force_scale
         Rs = np.ascontiguousarray(robot.required_wrench_set * scale, dtype=np.float64)
-        covered = 0 <= q - n <= MAX_NULL_DIM and bool(np.all(t_max - t_min > tol))
+        spread = bool(np.all(t_max - t_min > tol))
+        covered = 0 <= q - n <= MAX_NULL_DIM and spread
+        minkowski = not covered and n == 3 and q > n and spread and int(q_of.max(initial=0)) <= 2
         arrays = (row_base, slip, scale, t_min, t_max, cable_base, q_of, cols_of, Rs)
-        return _MarginConstants(arrays, scale, tol, 3 if robot.has_friction else 2, covered)
+        return _MarginConstants(arrays, scale, tol, 3 if robot.has_friction else 2, covered, minkowski)
 
     return per_robot(robot, "margin_constants", build)
 
@@ -1249,8 +1450,9 @@ class MarginsND:
     route : ndarray of int8, shape (N,)
         Index into `ROUTES` of the slowest route any of the pose's sets took: ``"compiled"`` (the
         kernel, every facet candidate is a facet), ``"compiled_face_ranks"`` (the kernel, with
-        the face of each candidate checked, at degenerate tension spaces) or ``"hsm"``
-        (hyperplane shifting per pose, `mcdpr.sets.general`).
+        the face of each candidate checked, at degenerate tension spaces),
+        ``"compiled_minkowski"`` (3-D wrenches beyond `MAX_NULL_DIM`: the facets of the sum of the
+        bases' force polygons) or ``"hsm"`` (hyperplane shifting per pose, `mcdpr.sets.general`).
 
     Unpacks as ``margin, cable_margin, tipping_margin`` (the tuple earlier versions returned).
     """
@@ -1262,7 +1464,8 @@ class MarginsND:
 
     @property
     def routes(self) -> dict[str, int]:
-        """How many poses took each route, e.g. ``{"compiled": 998, "compiled_face_ranks": 2, "hsm": 0}``."""
+        """How many poses took each route, e.g. ``{"compiled": 998, "compiled_face_ranks": 2,
+        "compiled_minkowski": 0, "hsm": 0}``."""
         counts = np.bincount(self.route, minlength=len(ROUTES))
         return {name: int(c) for name, c in zip(ROUTES, counts, strict=True)}
 
@@ -1289,7 +1492,7 @@ def margins_nd(robot: Robot, poses, *, _face_ranks: bool = False) -> MarginsND:
     >>> robot = mcdpr.load_robot(mcdpr.example_path("fixed_cdpr_eight_cables"))
     >>> result = margins_nd(robot, [[0.3, 0.2, 1.2, 0.1, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]])
     >>> result.routes
-    {'compiled': 2, 'compiled_face_ranks': 0, 'hsm': 0}
+    {'compiled': 2, 'compiled_face_ranks': 0, 'compiled_minkowski': 0, 'hsm': 0}
     >>> bool((result.margin == result.cable_margin).all())  # a fixed frame: A_2 = A_1
     True
     """
@@ -1341,7 +1544,7 @@ def margins_nd_many(robots, poses, *, _face_ranks: bool = False) -> list[Margins
         for start in range(0, N, _CHUNK):
             chunk = P[start : start + _CHUNK]
             parts = [_batch_statics(r, chunk) for r in group]  # PoseError on an exit point, also where not covered
-            if not k.covered:
+            if not (k.covered or k.minkowski):
                 continue
             for part in parts:
                 if not (np.array_equal(part[3], k.arrays[0]) and np.array_equal(part[4], k.arrays[1])):
@@ -1352,7 +1555,9 @@ def margins_nd_many(robots, poses, *, _face_ranks: bool = False) -> list[Margins
             n, pairs = len(chunk), len(W)
             m = np.full((pairs, modes), np.nan)
             c = np.full((pairs, modes), _ROUTE_NOT_COVERED, dtype=np.int8)
-            if pairs <= _SERIAL_CHUNK:
+            if k.minkowski:
+                _minkowski_kernel(W, C, d, k.arrays, k.tol, modes, m, c)
+            elif pairs <= _SERIAL_CHUNK:
                 _margins_range(0, pairs, W, C, d, k.arrays, k.tol, modes, _face_ranks, m, c)
             else:
                 _margins_kernel(W, C, d, k.arrays, k.tol, modes, _face_ranks, m, c)
