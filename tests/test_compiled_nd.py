@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import mcdpr
+from checks import assert_same_margins
 from mcdpr.engine.general import ROUTES, margins_nd
 from mcdpr.sets.general import compute_wrench_set_nd
 from mcdpr.sets.wrench_set import capacity_margin
@@ -156,14 +157,7 @@ def test_compiled_margins_equal_the_polytope_routes_on_random_robots(kind):
         got = margins_nd(robot, poses)
         ev = mcdpr.evaluate(robot, poses, method="hsm")
         tol = 1e-9 * robot.force_scale
-        for ours, theirs in zip(got, (ev.margin, ev.cable_margin, ev.tipping_margin), strict=True):
-            if theirs is None:
-                assert ours is None
-                continue
-            finite = np.isfinite(theirs)
-            np.testing.assert_array_equal(np.isfinite(ours), finite)
-            np.testing.assert_array_equal(ours[~finite], theirs[~finite])
-            np.testing.assert_allclose(ours[finite], theirs[finite], rtol=0, atol=tol)
+        assert_same_margins(got, ev, tol)
         compiled += got.routes["compiled"] + got.routes["compiled_face_ranks"]
     assert compiled >= 6, compiled
 

@@ -7,26 +7,13 @@ import io
 
 import numpy as np
 import pytest
-import yaml
 
 import mcdpr
 import mcdpr.cli.long_work as long_work
+from checks import point_mass_robot_file
 from mcdpr.cli import main
 
 FOUR = str(mcdpr.example_path("two_bases_four_cables"))
-
-
-def spatial_point_robot(tmp_path):
-    """The four-base spatial robot with a point-mass end-effector (a user's kind of robot)."""
-    data = yaml.safe_load(open(mcdpr.example_path("four_bases_eight_cables")))
-    data["end_effector"] = {"mass": data["end_effector"]["mass"]}
-    data.pop("required_wrench_set", None)
-    for base in data["bases"]:
-        for cable in base["cables"]:
-            cable.pop("attachment", None)
-    path = tmp_path / "spatial.yaml"
-    path.write_text(yaml.safe_dump(data))
-    return path
 
 
 def test_progress_lines_off_a_terminal(monkeypatch):
@@ -71,7 +58,7 @@ def test_default_spatial_map_takes_seconds_at_the_measured_rate(tmp_path, capsys
     monkeypatch.setattr(
         workspace, "compute_volume_map", lambda robot, **kw: calls.append(kw["resolution"]) or real(robot, **kw)
     )
-    code = main(["workspace", str(spatial_point_robot(tmp_path))])
+    code = main(["workspace", str(point_mass_robot_file(tmp_path))])
     out, err = capsys.readouterr()
     assert code == 0, err
     ((nx, ny, nz),) = calls
@@ -119,7 +106,8 @@ def test_simulate_on_a_spatial_robot_says_planar_only(tmp_path, capsys):
     pytest.importorskip("mujoco")
     poses = tmp_path / "p.csv"
     poses.write_text("x,y,z\n0,0,1\n")
-    code = main(["simulate", str(spatial_point_robot(tmp_path)), "--poses", str(poses), "-o", str(tmp_path / "o.csv")])
+    robot = str(point_mass_robot_file(tmp_path))
+    code = main(["simulate", robot, "--poses", str(poses), "-o", str(tmp_path / "o.csv")])
     err = capsys.readouterr().err
     assert code == 2 and "simulation is planar-only" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "o.csv").exists()

@@ -10,9 +10,9 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-import yaml
 
 import mcdpr
+from checks import assert_same_margins, point_mass_robot_file
 from mcdpr.engine.general import MAX_NULL_DIM, margins_nd
 from random_robots_nd import random_poses_nd, random_robot_nd
 
@@ -63,16 +63,11 @@ def test_minkowski_margins_equal_hyperplane_shifting_on_random_robots(kind):
         got = margins_nd(robot, poses)
         ev = mcdpr.evaluate(robot, poses, method="hsm")
         tol = 1e-9 * robot.force_scale
-        for ours, theirs in zip(got, (ev.margin, ev.cable_margin, ev.tipping_margin), strict=True):
-            if theirs is None:
-                assert ours is None
-                continue
-            finite = np.isfinite(theirs)
-            np.testing.assert_array_equal(np.isfinite(ours), finite)
-            np.testing.assert_array_equal(ours[~finite], theirs[~finite])
-            np.testing.assert_allclose(ours[finite], theirs[finite], rtol=0, atol=tol)
-            negative += int(np.sum(theirs[finite] < 0))
-            empty += int(np.sum(~finite))
+        assert_same_margins(got, ev, tol)
+        for theirs in (ev.margin, ev.cable_margin, ev.tipping_margin):
+            if theirs is not None:
+                negative += int(np.sum(theirs[np.isfinite(theirs)] < 0))
+                empty += int(np.sum(~np.isfinite(theirs)))
         minkowski += got.routes["compiled_minkowski"]
     assert minkowski >= 12, minkowski
     assert negative >= 3 and empty >= 1, (negative, empty)
@@ -81,20 +76,10 @@ def test_minkowski_margins_equal_hyperplane_shifting_on_random_robots(kind):
 def test_a_spatial_point_mass_on_four_two_cable_bases_takes_the_minkowski_route(tmp_path):
     """The bundled four-base robot with its platform made a point mass (8 cables, k = 5): every
     pose of a grid takes the compiled Minkowski route, with hyperplane shifting's margins."""
-    data = yaml.safe_load(open(mcdpr.example_path("four_bases_eight_cables")))
-    data["end_effector"] = {"mass": data["end_effector"]["mass"]}
-    data.pop("required_wrench_set", None)
-    for base in data["bases"]:
-        for cable in base["cables"]:
-            cable.pop("attachment", None)
-    path = tmp_path / "point.yaml"
-    path.write_text(yaml.safe_dump(data))
-    robot = mcdpr.load_robot(path)
-    axes = [
-        np.linspace(lo, hi, 4)
-        for lo, hi in zip(0.8 * robot.exit_points.min(0), 0.8 * robot.exit_points.max(0), strict=True)
-    ]
-    axes[2] = np.linspace(0.2, robot.exit_points[:, 2].max() * 0.95, 4)
+    robot = mcdpr.load_robot(point_mass_robot_file(tmp_path))
+    exits = robot.exit_points
+    axes = [np.linspace(lo, hi, 4) for lo, hi in zip(0.8 * exits.min(0), 0.8 * exits.max(0), strict=True)]
+    axes[2] = np.linspace(0.2, exits[:, 2].max() * 0.95, 4)
     poses = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     got = margins_nd(robot, poses)
     assert got.routes["compiled_minkowski"] == len(poses)

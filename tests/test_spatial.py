@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import mcdpr
+from checks import assert_same_margins
 from lp_oracle_nd import base_rows, geometry, lp_status_nd
 from mcdpr.sets.general import compute_wrench_set_nd
 from mcdpr.statics.constraints import base_constraints
@@ -275,14 +276,7 @@ def test_compiled_margins_equal_hyperplane_shifting_on_random_robots(kind):
         got = margins_nd(robot, poses)
         ev = mcdpr.evaluate(robot, poses, method="hsm")
         tol = 1e-7 * robot.force_scale
-        for ours, theirs in zip(got, (ev.margin, ev.cable_margin, ev.tipping_margin), strict=True):
-            if theirs is None:
-                assert ours is None
-                continue
-            finite = np.isfinite(theirs)
-            np.testing.assert_array_equal(np.isfinite(ours), finite)
-            np.testing.assert_array_equal(ours[~finite], theirs[~finite])
-            np.testing.assert_allclose(ours[finite], theirs[finite], atol=tol)
+        assert_same_margins(got, ev, tol)
         compiled += int(robot.num_cables - robot.wrench_dim == 2)
     assert compiled >= 6
 
