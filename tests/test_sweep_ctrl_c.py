@@ -1,8 +1,9 @@
-"""A Ctrl-C that Python swallows is not lost: the sweep command stops at the next chunk.
+"""A Ctrl-C inside a finaliser is neither lost nor printed: the sweep command stops at the next chunk.
 
 Python raises `KeyboardInterrupt` at whatever the main thread runs; in a finaliser (dask's
-``Future.__del__`` during garbage collection) it is printed as "Exception ignored" and dropped.
-That is what made the LocalCluster Ctrl-C test fail now and then: the sweep ran to its end.
+``Future.__del__`` during garbage collection) it is printed as "Exception ignored", with a
+traceback, and dropped. That is what made the LocalCluster Ctrl-C test fail now and then: first
+the sweep ran to its end, then (once the next chunk raised it again) the traceback stayed on stderr.
 """
 
 from __future__ import annotations
@@ -30,10 +31,20 @@ def test_a_ctrl_c_swallowed_by_a_finaliser_stops_at_the_next_chunk(monkeypatch):
         progress = ctrl_c.checked(lambda done, total: calls.append(done))
         progress(1, 3)
         obj = _SignalledInFinaliser()
-        del obj  # the KeyboardInterrupt is raised in __del__ and ignored by Python
+        del obj  # the handler runs inside __del__: it must not raise there
         gc.collect()
-        assert swallowed == [KeyboardInterrupt] and ctrl_c.event.is_set()
+        assert swallowed == [] and ctrl_c.event.is_set()
         with pytest.raises(KeyboardInterrupt):
             progress(2, 3)
     assert calls == [1]
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_a_ctrl_c_outside_a_finaliser_stops_at_once():
+    with _CtrlC() as ctrl_c:
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(1000):  # the handler runs between two bytecodes of the main thread
+                pass
+        assert ctrl_c.event.is_set()

@@ -65,8 +65,9 @@ class _CtrlC:
 
     Python raises `KeyboardInterrupt` wherever the main thread happens to be, and where that is a
     finaliser (dask's ``Future.__del__`` runs during garbage collection) the exception is printed
-    as "ignored" and the sweep runs on. So the handler also sets an event, and the progress
-    callback, which `run_sweep` calls after every finished chunk, raises it again there.
+    as "ignored", with a traceback, and the sweep runs on. So the handler sets an event and raises
+    only outside finalisers; the progress callback, which `run_sweep` calls after every finished
+    chunk, raises it there.
     """
 
     def __init__(self):
@@ -75,6 +76,10 @@ class _CtrlC:
 
     def _handle(self, signum, frame):
         self.event.set()
+        while frame is not None:
+            if frame.f_code.co_name == "__del__":
+                return  # raised here it would be printed and lost; the next chunk raises it
+            frame = frame.f_back
         raise KeyboardInterrupt
 
     def __enter__(self):
