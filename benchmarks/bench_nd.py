@@ -19,9 +19,11 @@ at zero orientation, where symmetric poses make degenerate tension spaces likeli
 every robot file among the bundled examples (planar ones too), times one-pose calls of
 `mcdpr.engine.margins` (best of 3 per pose) beside pycapacity's on the same W and tension box, to
 show that no pose takes a route slower than pycapacity's (and the first call of a fresh process).
-Last, the route of 3-D wrench spaces beyond the null-space enumeration (``"compiled_minkowski"``):
-the four-base robot with its platform made a point mass (8 cables, k = 5) against mcdpr's own
-hyperplane shifting per pose (``evaluate(method="hsm")``, the route such poses took before).
+Last, the route of 3-D wrench spaces on bases of at most two cables (``"compiled_minkowski"``):
+the four-base robot with its platform made a point mass, with 4 to 8 cables (bases keeping one
+cable or two), against the null-space enumeration (``_minkowski=False``) where that applies (up to
+7 cables) and against mcdpr's own hyperplane shifting per pose (``evaluate(method="hsm")``, the
+route such poses took before) for 8 cables.
 Plain runs print; ``--write`` also rewrites the section of docs/performance.md between the
 ``bench-nd`` markers.
 """
@@ -182,9 +184,10 @@ def pycapacity_margins(robot, poses):
     return run
 
 
-def point_mass_of(name):
+def point_mass_of(name, single=0):
     """The bundled robot ``name`` with its platform made a point mass (no attachments, the default
-    required set): a 3-D wrench space, and with 8 cables a null space of dimension 5."""
+    required set), and its first ``single`` bases keeping one cable each: a 3-D wrench space on
+    bases of at most two cables (the Minkowski route's robots; 8 cables: a null space of 5)."""
     import tempfile
 
     import yaml
@@ -193,7 +196,9 @@ def point_mass_of(name):
     data["name"] = f"{name} as a point mass"
     data["end_effector"] = {"mass": data["end_effector"]["mass"]}
     data.pop("required_wrench_set", None)
-    for base in data["bases"]:
+    for j, base in enumerate(data["bases"]):
+        if j < single:
+            base["cables"] = base["cables"][:1]
         for cable in base["cables"]:
             cable.pop("attachment", None)
     with tempfile.TemporaryDirectory() as folder:
@@ -202,10 +207,13 @@ def point_mass_of(name):
         return mcdpr.load_robot(path)
 
 
-def minkowski_line(name, n_ours, n_hsm, repeats):
-    """A row of the table of the Minkowski route: `margins_nd` of a 3-D wrench space beyond
-    `MAX_NULL_DIM` against per-pose hyperplane shifting (``evaluate(method="hsm")``)."""
-    robot = point_mass_of(name)
+def minkowski_line(name, single, n_ours, n_hsm, repeats):
+    """A row of the table of the Minkowski route: `margins_nd` of a point mass on two-cable bases
+    (``single`` of them with one cable) against the null-space enumeration (``_minkowski=False``)
+    where it applies, else against per-pose hyperplane shifting (``evaluate(method="hsm")``)."""
+    from mcdpr.engine.general import MAX_NULL_DIM
+
+    robot = point_mass_of(name, single)
     exits = robot.exit_points
     rng = np.random.default_rng(2)
     lo, hi = 0.8 * exits.min(axis=0), 0.8 * exits.max(axis=0)
@@ -213,19 +221,25 @@ def minkowski_line(name, n_ours, n_hsm, repeats):
     P = rng.uniform(lo, hi, size=(n_ours, 3))
     margins_nd(robot, P[:10])  # compile (or load from numba's cache)
     t_ours = best_time(lambda: margins_nd(robot, P), repeats) / n_ours
-    start = time.perf_counter()
-    ev = mcdpr.evaluate(robot, P[:n_hsm], method="hsm")
-    t_hsm = (time.perf_counter() - start) / n_hsm
     ours = margins_nd(robot, P)
-    diff = max(
-        float(np.max(np.abs(ours.margin[:n_hsm] - ev.margin))),
-        float(np.max(np.abs(ours.cable_margin[:n_hsm] - ev.cable_margin))),
-    )
-    shown = ", ".join(f"{k} {v:,}" for k, v in ours.routes.items())
     k = robot.num_cables - robot.wrench_dim
+    if k <= MAX_NULL_DIM:
+        other = "null-space enumeration"
+        margins_nd(robot, P[:10], _minkowski=False)
+        t_other = best_time(lambda: margins_nd(robot, P, _minkowski=False), repeats) / n_ours
+        theirs = margins_nd(robot, P, _minkowski=False)
+        pairs = ((ours.margin, theirs.margin), (ours.cable_margin, theirs.cable_margin))
+    else:
+        other = "hyperplane shifting per pose"
+        start = time.perf_counter()
+        ev = mcdpr.evaluate(robot, P[:n_hsm], method="hsm")
+        t_other = (time.perf_counter() - start) / n_hsm
+        pairs = ((ours.margin[:n_hsm], ev.margin), (ours.cable_margin[:n_hsm], ev.cable_margin))
+    diff = max(float(np.max(np.abs(a - b), initial=0.0, where=np.isfinite(b))) for a, b in pairs)
+    shown = ", ".join(f"{key} {v:,}" for key, v in ours.routes.items() if v)
     return (
-        f"| `{name}`, point mass | {k} | {shown} | {1 / t_ours:,.0f} | {1 / t_hsm:,.1f} | "
-        f"**{t_hsm / t_ours:,.0f}x** | {diff / robot.force_scale:.1e} |"
+        f"| `{name}`, point mass, {robot.num_cables} cables | {k} | {shown} | {1 / t_ours:,.0f} | {other} | "
+        f"{1 / t_other:,.1f} | **{t_other / t_ours:,.1f}x** | {diff / robot.force_scale:.1e} |"
     )
 
 
@@ -290,8 +304,12 @@ def main(argv=None):
             f"{cold_ours * 1e3:.1f} | {cold_theirs * 1e3:.1f} | {diff:.1e} |"
         )
         print(single_lines[-1], flush=True)
-    minkowski_lines = [minkowski_line("four_bases_eight_cables", n_ours, 20 if args.quick else 60, repeats)]
-    print(minkowski_lines[-1], flush=True)
+    minkowski_lines = []
+    for single in (4, 3, 2, 1, 0):  # 4 to 8 cables
+        minkowski_lines.append(
+            minkowski_line("four_bases_eight_cables", single, n_ours, 20 if args.quick else 60, repeats)
+        )
+        print(minkowski_lines[-1], flush=True)
     load_after = load()
     cpu = platform.processor() or platform.machine()
     try:
@@ -331,9 +349,9 @@ def main(argv=None):
         *single_lines,
     ]
     minkowski_table = [
-        "| robot | null-space dimension k | routes | ours, A_1 + A_2, poses/s | hyperplane shifting per pose, "
-        "poses/s | ratio | margins differ by (relative) |",
-        "|---|---:|---|---:|---:|---:|---:|",
+        "| robot | null-space dimension k | routes | Minkowski route, A_1 + A_2, poses/s | the other route | "
+        "its poses/s | ratio | margins differ by (relative) |",
+        "|---|---:|---|---:|---|---:|---:|---:|",
         *minkowski_lines,
     ]
     text = "\n".join([header, "", *table, "", *routes_table, "", *single_table, "", *minkowski_table])

@@ -144,7 +144,8 @@ def test_fixed_frame_a1_is_the_closed_form_zonotope():
 def test_compiled_margins_equal_the_polytope_routes_on_random_robots(kind):
     """Random robots of every kind (null spaces of dimension 0-4, empty and clipped tension
     spaces, friction): the compiled margins equal hyperplane shifting per pose, and the compiled
-    route takes the poses."""
+    route takes the poses; the enumeration too where the Minkowski route comes first (3-D
+    wrenches on bases of at most two cables, `tests/test_minkowski_route.py`)."""
     rng = np.random.default_rng(45)
     robots, compiled = 0, 0
     while robots < 4:
@@ -154,10 +155,11 @@ def test_compiled_margins_equal_the_polytope_routes_on_random_robots(kind):
             continue
         robots += 1
         poses = random_poses_nd(rng, robot, 2)
-        got = margins_nd(robot, poses)
         ev = mcdpr.evaluate(robot, poses, method="hsm")
         tol = 1e-9 * robot.force_scale
-        assert_same_margins(got, ev, tol)
+        for minkowski in (True, False):
+            got = margins_nd(robot, poses, _minkowski=minkowski)
+            assert_same_margins(got, ev, tol)
         compiled += got.routes["compiled"] + got.routes["compiled_face_ranks"]
     assert compiled >= 6, compiled
 

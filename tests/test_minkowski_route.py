@@ -86,3 +86,32 @@ def test_a_spatial_point_mass_on_four_two_cable_bases_takes_the_minkowski_route(
     ev = mcdpr.evaluate(robot, poses[::5], method="hsm")
     np.testing.assert_allclose(got.margin[::5], ev.margin, rtol=0, atol=1e-9 * robot.force_scale)
     np.testing.assert_allclose(got.cable_margin[::5], ev.cable_margin, rtol=0, atol=1e-9 * robot.force_scale)
+
+
+@pytest.mark.parametrize("kind", ["spatial_point", "planar_body"])
+def test_minkowski_margins_equal_the_enumeration_where_both_apply(kind):
+    """Random robots of 3 to 7 cables on bases of at most two: the Minkowski route (the default
+    there) and the null-space enumeration (`_minkowski=False`), two constructions of the same
+    facets, give the same margins on many poses."""
+    rng = np.random.default_rng(9 if kind == "spatial_point" else 10)
+    robots = compared = 0
+    while robots < 8:
+        robot = random_robot_nd(rng, kind, max_cables=2)
+        t_min, t_max = robot.tension_limits
+        if robot.num_cables < 3 or (t_max - t_min).min() <= 0.1:
+            continue
+        robots += 1
+        poses = random_poses_nd(rng, robot, 100)
+        ours = margins_nd(robot, poses)
+        enumerated = margins_nd(robot, poses, _minkowski=False)
+        assert ours.routes["compiled_minkowski"] >= 90, ours.routes
+        assert enumerated.routes["compiled_minkowski"] == 0
+        for a, b in zip(ours, enumerated, strict=True):
+            if b is None:
+                assert a is None
+                continue
+            finite = np.isfinite(b)
+            np.testing.assert_array_equal(np.isfinite(a), finite)
+            np.testing.assert_allclose(a[finite], b[finite], rtol=0, atol=1e-9 * robot.force_scale)
+            compared += int(finite.sum())
+    assert compared >= 300, compared

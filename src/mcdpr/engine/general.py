@@ -405,11 +405,15 @@ def _status_by_lp(robot: Robot, poses: np.ndarray) -> np.ndarray:
 # candidate is computed from the maximising vertices of every base and kept when its image has
 # rank n − 1, as in hyperplane shifting (route "compiled_face_ranks"). A pose the kernel does not
 # cover (rank-deficient W, k > MAX_NULL_DIM, a lower-dimensional A, t_min = t_max) returns NaN and
-# goes to the Minkowski route below or to hyperplane shifting per pose (route "hsm").
+# goes to hyperplane shifting per pose (route "hsm").
 #
 # Minkowski route (`_minkowski3_margin`, route "compiled_minkowski"): a wrench space of dimension
-# 3 (a spatial point mass, a planar body) whose bases hold at most 2 cables each, beyond
-# MAX_NULL_DIM (8 cables and more). A = F_1 ⊕ … ⊕ F_p with F_j = W_j(T_j) a polygon (two cables:
+# 3 (a spatial point mass, a planar body) whose bases hold at most 2 cables each, whatever the
+# number of cables. It comes first there (1.5 to 21 times the enumeration's rate for 4 to 7
+# cables in benchmarks/bench_nd.py, and the only compiled route beyond MAX_NULL_DIM, 8 cables and
+# more); the poses it leaves
+# (a base's tension space thinner than the tolerance, a flat A) go to the enumeration, then to
+# hyperplane shifting. A = F_1 ⊕ … ⊕ F_p with F_j = W_j(T_j) a polygon (two cables:
 # the tension rectangle clipped by the base's rows, then mapped) or a segment (one cable), design
 # notes section 3. Every facet of a Minkowski sum of polygons in 3-D is parallel to one summand's
 # plane, or to an edge of one summand and an edge of another: its normal is a polygon's normal, or
@@ -1408,8 +1412,8 @@ class _MarginConstants:
     scale: np.ndarray
     tol: float
     modes: int
-    covered: bool  # whether the kernel applies at all (null-space dimension, no fixed tension)
-    minkowski: bool  # where it does not: whether the Minkowski route does (3-D wrenches, <= 2 cables a base)
+    covered: bool  # whether the enumeration applies (null-space dimension, no fixed tension)
+    minkowski: bool  # whether the Minkowski route does (3-D wrenches, at most 2 cables a base): first
 
 
 def _margin_constants(robot: Robot) -> _MarginConstants:
@@ -1429,8 +1433,9 @@ def _margin_constants(robot: Robot) -> _MarginConstants:
         tol = RELATIVE_TOLERANCE * robot.force_scale
         Rs = np.ascontiguousarray(robot.required_wrench_set * scale, dtype=np.float64)
         spread = bool(np.all(t_max - t_min > tol))
+        # 3-D wrenches on bases of at most two cables: the Minkowski route first (docs/spatial.md)
+        minkowski = n == 3 and q >= n and spread and int(q_of.max(initial=0)) <= 2
         covered = 0 <= q - n <= MAX_NULL_DIM and spread
-        minkowski = not covered and n == 3 and q > n and spread and int(q_of.max(initial=0)) <= 2
         arrays = (row_base, slip, scale, t_min, t_max, cable_base, q_of, cols_of, Rs)
         return _MarginConstants(arrays, scale, tol, 3 if robot.has_friction else 2, covered, minkowski)
 
@@ -1451,8 +1456,8 @@ class MarginsND:
         Index into `ROUTES` of the slowest route any of the pose's sets took: ``"compiled"`` (the
         kernel, every facet candidate is a facet), ``"compiled_face_ranks"`` (the kernel, with
         the face of each candidate checked, at degenerate tension spaces),
-        ``"compiled_minkowski"`` (3-D wrenches beyond `MAX_NULL_DIM`: the facets of the sum of the
-        bases' force polygons) or ``"hsm"`` (hyperplane shifting per pose, `mcdpr.sets.general`).
+        ``"compiled_minkowski"`` (3-D wrenches on bases of at most two cables: the facets of the
+        sum of the bases' force polygons) or ``"hsm"`` (hyperplane shifting per pose, `mcdpr.sets.general`).
 
     Unpacks as ``margin, cable_margin, tipping_margin`` (the tuple earlier versions returned).
     """
@@ -1476,7 +1481,7 @@ class MarginsND:
 _CHUNK = 4096
 
 
-def margins_nd(robot: Robot, poses, *, _face_ranks: bool = False) -> MarginsND:
+def margins_nd(robot: Robot, poses, *, _face_ranks: bool = False, _minkowski: bool = True) -> MarginsND:
     """Exact capacity margins of many poses of a robot of any kind (compiled, batched).
 
     The rows of every base come from `mcdpr.statics.constraints.base_constraints` and the wrench
@@ -1497,10 +1502,10 @@ def margins_nd(robot: Robot, poses, *, _face_ranks: bool = False) -> MarginsND:
     True
     """
     P, _ = as_pose_array(robot, poses)
-    return margins_nd_many([robot], P, _face_ranks=_face_ranks)[0]
+    return margins_nd_many([robot], P, _face_ranks=_face_ranks, _minkowski=_minkowski)[0]
 
 
-def margins_nd_many(robots, poses, *, _face_ranks: bool = False) -> list[MarginsND]:
+def margins_nd_many(robots, poses, *, _face_ranks: bool = False, _minkowski: bool = True) -> list[MarginsND]:
     """`margins_nd` of each of K robots at the same N poses, with one kernel call per chunk of
     the K·N pose-robot pairs.
 
@@ -1509,6 +1514,8 @@ def margins_nd_many(robots, poses, *, _face_ranks: bool = False) -> list[Margins
     (`mcdpr.model.placement`: a move changes only the bases' geometry, hence ``W`` and the base
     rows, which the kernel takes per pose). Amortises the kernel's per-call cost, which for a
     6-D platform is that of some hundred poses. Same numbers as `margins_nd` of each robot.
+    (``_face_ranks``: the enumeration checks every candidate's face; ``_minkowski=False``: the
+    enumeration also where the Minkowski route applies. Both for tests and benchmarks.)
     """
     from mcdpr.sets.general import compute_wrench_set_nd
     from mcdpr.sets.wrench_set import capacity_margin
@@ -1544,7 +1551,8 @@ def margins_nd_many(robots, poses, *, _face_ranks: bool = False) -> list[Margins
         for start in range(0, N, _CHUNK):
             chunk = P[start : start + _CHUNK]
             parts = [_batch_statics(r, chunk) for r in group]  # PoseError on an exit point, also where not covered
-            if not (k.covered or k.minkowski):
+            minkowski = k.minkowski and _minkowski
+            if not (k.covered or minkowski):
                 continue
             for part in parts:
                 if not (np.array_equal(part[3], k.arrays[0]) and np.array_equal(part[4], k.arrays[1])):
@@ -1555,12 +1563,19 @@ def margins_nd_many(robots, poses, *, _face_ranks: bool = False) -> list[Margins
             n, pairs = len(chunk), len(W)
             m = np.full((pairs, modes), np.nan)
             c = np.full((pairs, modes), _ROUTE_NOT_COVERED, dtype=np.int8)
-            if k.minkowski:
+            todo = np.arange(pairs)
+            if minkowski:
                 _minkowski_kernel(W, C, d, k.arrays, k.tol, modes, m, c)
-            elif pairs <= _SERIAL_CHUNK:
-                _margins_range(0, pairs, W, C, d, k.arrays, k.tol, modes, _face_ranks, m, c)
-            else:
-                _margins_kernel(W, C, d, k.arrays, k.tol, modes, _face_ranks, m, c)
+                # what it leaves (a base's tension space thinner than the tolerance, a flat A)
+                todo = np.flatnonzero((c == _ROUTE_NOT_COVERED).any(axis=1)) if k.covered else todo[:0]
+            if len(todo):
+                Wt, Ct, dt = (np.ascontiguousarray(a[todo]) for a in (W, C, d))
+                mt, ct = m[todo], c[todo]
+                if len(todo) <= _SERIAL_CHUNK:
+                    _margins_range(0, len(todo), Wt, Ct, dt, k.arrays, k.tol, modes, _face_ranks, mt, ct)
+                else:
+                    _margins_kernel(Wt, Ct, dt, k.arrays, k.tol, modes, _face_ranks, mt, ct)
+                m[todo], c[todo] = mt, ct
             for g in range(len(group)):
                 rows = (g0 + g) * N + start + np.arange(n)
                 out[rows], codes[rows] = m[g * n : (g + 1) * n], c[g * n : (g + 1) * n]
