@@ -409,9 +409,9 @@ def _status_by_lp(robot: Robot, poses: np.ndarray) -> np.ndarray:
 #
 # Minkowski route (`_minkowski3_margin`, route "compiled_minkowski"): a wrench space of dimension
 # 3 (a spatial point mass, a planar body) whose bases hold at most 2 cables each, whatever the
-# number of cables. It comes first there (1.5 to 21 times the enumeration's rate for 4 to 7
-# cables in benchmarks/bench_nd.py, and the only compiled route beyond MAX_NULL_DIM, 8 cables and
-# more); the poses it leaves
+# number of cables. It comes first there (faster than the enumeration from 4 cables on, many
+# times faster from 6, benchmarks/bench_nd.py; and the only compiled route beyond MAX_NULL_DIM,
+# 8 cables and more); the poses it leaves
 # (a base's tension space thinner than the tolerance, a flat A) go to the enumeration, then to
 # hyperplane shifting. A = F_1 ⊕ … ⊕ F_p with F_j = W_j(T_j) a polygon (two cables:
 # the tension rectangle clipped by the base's rows, then mapped) or a segment (one cable), design
