@@ -6,7 +6,9 @@ trajectories): it takes any robot kind and many poses, and runs
 - `mcdpr.engine.planar` for the planar point mass (Minkowski sum of clipped zonotopes, the fast
   kernel of the paper's robots), or
 - `mcdpr.engine.general` for every other kind (spatial points, planar bodies, 6-DoF platforms,
-  wheel slip), which falls back to hyperplane shifting per pose where its kernel does not apply.
+  wheel slip): the facets of the Minkowski sum of the bases' force polygons for 3-D wrenches on
+  bases of at most two cables, else an enumeration of co-active tension-space rows, and
+  hyperplane shifting per pose where neither kernel applies.
 
 Both read the base rows of `mcdpr.statics.constraints` and return the same numbers as the per-pose
 wrench sets of `mcdpr.sets` (`capacity_margin` of `compute_available_wrench_set`).
