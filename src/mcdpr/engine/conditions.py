@@ -983,9 +983,10 @@ def _conditions_kernel(
     pose ``i`` in geometry ``k`` goes to index ``k N + i`` of ``code``, and of ``clearance`` and
     ``culprit`` unless they are empty (not asked for).
 
-    The per-pose rule is inlined here rather than called: numba then compiles it with the parallel
-    pipeline and its reference counting pruned, about twice as fast as a call per pose or per
-    chunk (measured by benchmarks/bench_conditions.py)."""
+    The per-pose rule is inlined here rather than called: compiled inside this parallel kernel it
+    runs about twice as fast as when called once per pose (the conditions alone of
+    benchmarks/bench_conditions.py: 0.121 s, then 0.061 s, for a million poses); calling it once
+    per chunk of poses instead gained a sixth."""
     n = poses.shape[0]
     q = exits.shape[1]
     total = exits.shape[0] * n
