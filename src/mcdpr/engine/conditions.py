@@ -1109,37 +1109,51 @@ def compute_conditions(robot: Robot | PackedConditions, poses, *, clearance: boo
     culprit = np.full((n, 3), -1, dtype=np.int64)
     culprit[:, 1] = REASON_NONE
     if n and (packed.check_length or packed.has_geometry):
-        _conditions_kernel(
-            poses,
-            clearance,
-            packed.kind,
-            packed.dim,
+        geometry = (
             packed.exits[None],
-            packed.attach,
-            packed.cable_base,
-            packed.l_min,
-            packed.l_max,
-            packed.check_length,
             packed.verts[None],
-            packed.obj_start,
-            packed.obj_owner,
-            packed.obj_convex,
-            packed.obj_shape,
-            packed.obj_z,
-            packed.obj_disc,
             packed.obj_box[None],
             packed.wedge,
-            packed.outline,
-            packed.hull_kind,
-            packed.hull_normals,
-            packed.hull_offsets,
-            packed.hull_plane,
             packed.pair_shared[None],
-            code,
-            values,
-            culprit,
         )
+        _run_kernel(packed, poses, clearance, geometry, code, values, culprit)
     return Conditions(code, values if clearance else None, culprit)
+
+
+def _run_kernel(packed, poses, clearance, geometry, code, values, culprit):
+    """`_conditions_kernel` on the robot's packed arrays, with ``geometry`` = (exits, verts,
+    obj_box, wedge, pair_shared) of the K geometries of the bases (one for `compute_conditions`)."""
+    exits, verts, box, wedge, shared = (np.ascontiguousarray(a) for a in geometry)
+    _conditions_kernel(
+        poses,
+        clearance,
+        packed.kind,
+        packed.dim,
+        exits,
+        packed.attach,
+        packed.cable_base,
+        packed.l_min,
+        packed.l_max,
+        packed.check_length,
+        verts,
+        packed.obj_start,
+        packed.obj_owner,
+        packed.obj_convex,
+        packed.obj_shape,
+        packed.obj_z,
+        packed.obj_disc,
+        box,
+        wedge,
+        packed.outline,
+        packed.hull_kind,
+        packed.hull_normals,
+        packed.hull_offsets,
+        packed.hull_plane,
+        shared,
+        code,
+        values,
+        culprit,
+    )
 
 
 def apply_conditions(
@@ -1199,34 +1213,8 @@ def compute_placement_conditions(robot: Robot, offsets: np.ndarray, poses) -> np
     gap = np.linalg.norm(exits[:, :, None, :] - exits[:, None, :, :], axis=-1)
     same_attach = np.linalg.norm(packed.attach[:, None] - packed.attach[None], axis=-1) <= SHARED_END_TOLERANCE
     shared = (gap <= SHARED_END_TOLERANCE) | same_attach[None]
-    _conditions_kernel(
-        poses,
-        False,
-        packed.kind,
-        packed.dim,
-        np.ascontiguousarray(exits),
-        packed.attach,
-        packed.cable_base,
-        packed.l_min,
-        packed.l_max,
-        packed.check_length,
-        np.ascontiguousarray(verts),
-        packed.obj_start,
-        packed.obj_owner,
-        packed.obj_convex,
-        packed.obj_shape,
-        packed.obj_z,
-        packed.obj_disc,
-        np.ascontiguousarray(box),
-        np.zeros_like(packed.wedge),
-        packed.outline,
-        packed.hull_kind,
-        packed.hull_normals,
-        packed.hull_offsets,
-        packed.hull_plane,
-        np.ascontiguousarray(shared),
-        code.reshape(-1),  # a view: the kernel writes placement k's poses at k N + i
-        np.zeros(0),
-        np.zeros((0, 3), dtype=np.int64),
-    )
+    # the quick wedge rejection of maps is off (zeros): its wedges depend on the geometry
+    geometry = (exits, verts, box, np.zeros_like(packed.wedge), shared)
+    no_clearance = (np.zeros(0), np.zeros((0, 3), dtype=np.int64))
+    _run_kernel(packed, poses, False, geometry, code.reshape(-1), *no_clearance)  # a view: k N + i
     return code
