@@ -47,6 +47,16 @@ def _without_conditions(robot):
     return replace(robot, obstacles=(), bases=tuple(replace(b, body=None) for b in robot.bases))
 
 
+def _grid_nodes(search, shape):
+    """Each node of a placement search's grid: its index and its offsets, shape ``shape`` (p, c)."""
+    for flat in range(search.grid_objective.size):
+        index = np.unravel_index(flat, search.grid_objective.shape)
+        offsets = np.zeros(shape)
+        for d, (j, k) in enumerate(search.moving):
+            offsets[j, k] = search.axes[d][index[d]]
+        yield index, offsets
+
+
 def _shapely_blocked(robot, pose) -> bool:
     """Whether a cable of ``robot`` meets an obstacle or a body (its own: away from its exit point)."""
     pose = np.asarray(pose, float)
@@ -187,11 +197,7 @@ def test_place_avoids_a_lamp_that_blocks_the_free_optimum(tmp_path):
     assert Status.INTERFERENCE in ev.status and ev.task_margin.min() == -np.inf
     # Every grid node against the independent route.
     wrenches = _without_conditions(robot)
-    for flat in range(search.grid_objective.size):
-        index = np.unravel_index(flat, search.grid_objective.shape)
-        offsets = np.zeros((2, 1))
-        for d, (j, k) in enumerate(search.moving):
-            offsets[j, k] = search.axes[d][index[d]]
+    for index, offsets in _grid_nodes(search, (2, 1)):
         placed = mcdpr.move_bases(robot, offsets)
         if not search.grid_allowed[index]:
             continue
@@ -308,11 +314,7 @@ def test_spatial_place_counts_bodies_and_obstacles_on_its_grid():
     search = find_placement(robot, task, resolution=3)
     wrenches = _without_conditions(robot)
     blocked_nodes = 0
-    for flat in range(search.grid_objective.size):
-        index = np.unravel_index(flat, search.grid_objective.shape)
-        offsets = np.zeros((4, 3))
-        for d, (j, k) in enumerate(search.moving):
-            offsets[j, k] = search.axes[d][index[d]]
+    for index, offsets in _grid_nodes(search, (4, 3)):
         placed = mcdpr.move_bases(robot, offsets)
         if any(_spatial_blocked(placed, p) for p in task):
             expected = -np.inf
